@@ -1,0 +1,35 @@
+# The project's front door: `make demo` runs the main job, `make test` the tests.
+PYTHON ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+
+.PHONY: setup demo test bench train clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+
+# torch==2.13.0 first: it is the local CPU wheel; an open range asked for before it
+# would pull a multi-GB CUDA build.
+$(STAMP): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet torch==2.13.0
+	$(PY) -m pip install --quiet -e '.[dev]'
+	touch $(STAMP)
+
+setup: $(STAMP)
+
+demo: $(STAMP)
+	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(PY) -m baselines.demo --out results
+
+test: $(STAMP)
+	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(PY) -m pytest
+
+bench: $(STAMP)
+	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(PY) -m benchmarks
+
+train: $(STAMP)
+	$(PY) -m training.retrain_pretrained
+
+clean:
+	rm -rf $(VENV) results build *.egg-info

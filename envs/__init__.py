@@ -1,0 +1,34 @@
+"""Gymnasium environments for manipulation planning under uncertainty.
+
+Importing this package registers the environments, so both ``gym.make("PushOrient-v0")``
+(after ``import envs``) and ``gym.make("envs:PushOrient-v0")`` (which imports it first, as
+subprocess vector envs and rl-zoo3's ``--gym-packages envs`` need) work.
+
+- ``PushOrient-v0``: sensorless parts orienting by square pushes (or squeezes) on a
+  possibilistic belief; oracle: Goldberg's planner (``baselines.goldberg``).
+- ``NHUnicycle-v0``: a nonholonomic unicycle among polygon obstacles; oracle: the NHP
+  best-first planner (``baselines.nhp``).
+"""
+
+from gymnasium.envs.registration import register, registry
+
+__all__ = ["register_envs"]
+
+
+def register_envs() -> None:
+    """Register the package's environments (idempotent)."""
+    if "PushOrient-v0" not in registry:
+        register(
+            id="PushOrient-v0",
+            entry_point="envs.push_orient:PushOrientEnv",
+            max_episode_steps=20,
+        )
+    if "NHUnicycle-v0" not in registry:
+        register(
+            id="NHUnicycle-v0",
+            entry_point="envs.nh_unicycle:NHUnicycleEnv",
+            max_episode_steps=500,
+        )
+
+
+register_envs()
