@@ -1,0 +1,389 @@
+"""Goldberg's planner: the shortest sensorless plan of pushes (or squeezes) that orients a part.
+
+Goldberg (1993), "Orienting polygonal parts without sensors", as taught in Mason's
+*Mechanics of Manipulation*. With ``F`` the push function (``envs.orienting``), ``T`` its
+symmetry period, and ``|F(Theta)|`` the width of the image of an interval of orientations:
+
+1. ``Theta_1`` = the widest step of ``F`` (the largest interval mapped to a single orientation);
+2. while ``Theta_i < T``: ``Theta_{i+1}`` = the widest interval ``Theta`` with
+   ``|F(Theta)| < Theta_i``.
+
+The plan has ``n`` pushes, ``n`` the length of that sequence, and no plan is shorter
+(Goldberg's theorem). The pushes are then chosen forward on the exact belief: the first push
+(``alpha = 0``) maps the whole circle to the stable orientations, whose interval hull is
+narrower than ``Theta_{n-1}``; each later push places the hull inside an interval of width
+``Theta_{i}`` whose image is narrower than ``Theta_{i-1}``, the last inside one step. Every
+push is stored with its *slack*: all push directions that realise that step.
+
+Steps are half-open, so on the lifted line ``F([a, a + W]) = [F(a), F(a + W)]``; with
+``u_k`` the unstable points and ``s_k = F(u_k)`` the stable ones, the widest interval whose image
+is narrower than ``tau`` starts at some ``u_k`` and ends just before ``u_{j+1}``, ``j`` the
+last index with ``s_j - s_k < tau``: an O(n log n) search per width, so O(n^2 log n) in all
+(the plan has at most 2n - 1 pushes).
+
+``GoldbergPolicy`` plays the plan inside ``PushOrient-v0``. With discrete actions it takes,
+for each push, a grid angle inside that push's slack; where the grid cannot realise the plan
+it falls back to a breadth-first search over grid angles on the exact belief.
+
+Run ``python -m baselines.goldberg --part pentagon --mode push --plot plan.png`` to print a
+plan and draw the radius function, the push function and the interval sequence.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from envs.orienting import (
+    TWO_PI,
+    Belief,
+    TransferFunction,
+    transfer_function,
+    wrap_angle,
+)
+
+__all__ = ["Plan", "GridPlan", "plan", "goldberg_widths", "slack", "grid_plan", "GoldbergPolicy"]
+
+# Image widths must be strictly below the bound; ties within this are treated as failures,
+# so a plan never depends on floating-point luck.
+_STRICT = 1e-9
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A sensorless plan.
+
+    Attributes:
+        angles: world push directions ``alpha`` (radians), the first ``0.0``.
+        widths: the algorithm's interval widths ``Theta_1 .. Theta_n``.
+        final_orientation: the part's world orientation after the plan, in ``[0, period)``.
+        period: the part's symmetry period.
+        mode: ``"push"`` or ``"squeeze"``.
+        slacks: per push, the ``(start, end)`` intervals of ``alpha`` that realise it (the first
+            push: the whole circle).
+        beliefs: the exact belief after each push.
+        transfer: the push (squeeze) function the plan was made for.
+    """
+
+    angles: np.ndarray
+    widths: np.ndarray
+    final_orientation: float
+    period: float
+    mode: str
+    slacks: list = field(repr=False)
+    beliefs: list = field(repr=False)
+    transfer: TransferFunction = field(repr=False)
+
+    def __len__(self) -> int:
+        return len(self.angles)
+
+
+_LIFT_CACHE: dict[int, tuple] = {}
+
+
+def _lifted(F: TransferFunction, periods: int = 3):
+    """Unstable points ``U`` and stable points ``S`` lifted over several periods."""
+    cached = _LIFT_CACHE.get(id(F))
+    if cached is not None and cached[0] is F:
+        return cached[1]
+    T = F.period
+    n = len(F._s)
+    shifts = np.repeat(np.arange(periods) * T, n)
+    U = np.append(np.tile(F._u[:-1], periods) + shifts, F._u[0] + periods * T)
+    S = np.tile(F._s, periods) + shifts
+    if len(_LIFT_CACHE) > 64:
+        _LIFT_CACHE.clear()
+    _LIFT_CACHE[id(F)] = (F, (U, S, n))
+    return U, S, n
+
+
+def _windows(F: TransferFunction, tau: float):
+    """For each step k of one period: the end index j(k) of the widest window starting at
+    ``u_k`` whose image is narrower than ``tau`` (``s_j - s_k < tau``)."""
+    U, S, n = _lifted(F)
+    j = np.searchsorted(S, S[:n] + (tau - _STRICT), side="left") - 1
+    return U, S, n, j
+
+
+def goldberg_widths(F: TransferFunction) -> np.ndarray:
+    """The sequence ``Theta_1 .. Theta_n`` of Goldberg's algorithm (``n`` = plan length)."""
+    T = F.period
+    widths = [float(F.step_widths.max())]
+    n = len(F._s)
+    if n == 1:  # one stable orientation per period: a single push orients the part
+        return np.array(widths)
+    while True:
+        U, S, n, j = _windows(F, widths[-1])
+        w = U[j + 1] - U[:n]
+        widths.append(float(w.max()))
+        if np.any(j - np.arange(n) >= n - 1):
+            # some window holds a whole period: the first push, from the whole circle, lands
+            # in an interval narrower than the previous width (the loop's exit, Theta >= T)
+            return np.array(widths)
+        if widths[-1] <= widths[-2] + _STRICT:
+            raise RuntimeError("Goldberg's iteration made no progress (degenerate push function)")
+        if len(widths) > 4 * n + 2:
+            raise RuntimeError("Goldberg's iteration did not terminate")
+
+
+def slack(F: TransferFunction, belief: Belief, tau: float) -> list[tuple[float, float]]:
+    """Push directions ``alpha`` that map ``belief``'s interval hull to an image narrower than
+    ``tau``, as ``(start, end)`` half-open intervals (end may exceed 2*pi: read modulo 2*pi).
+
+    ``tau <= 0`` asks for a single orientation (the last push)."""
+    t0, W = belief.interval_hull()
+    U, S, n, j = _windows(F, max(tau, _STRICT * 2) if tau > 0 else _STRICT * 2)
+    # the part-frame arc is [a, a + W] with a = alpha + pi - t0 - W; it fits window k when
+    # a is in [u_k, u_{j(k)+1} - W)
+    c = t0 + W - np.pi
+    lo = U[:n]
+    length = U[j + 1] - W - lo
+    ok = length > _STRICT
+    reps = int(round(TWO_PI / F.period))
+    starts = wrap_angle((lo[ok] + c)[None, :] + (np.arange(reps) * F.period)[:, None]).ravel()
+    lengths = np.tile(length[ok], reps)
+    order = np.argsort(starts)
+    return [(float(s), float(s + w)) for s, w in zip(starts[order], lengths[order])]
+
+
+def plan(vertices, mode: str = "push", com=None) -> Plan:
+    """Goldberg's shortest plan of pushes (``mode="push"``) or squeezes (``"squeeze"``).
+
+    From every start orientation the part ends in one orientation modulo the period.
+    """
+    F = transfer_function(vertices, com, mode)
+    return plan_for(F)
+
+
+def plan_for(F: TransferFunction) -> Plan:
+    """``plan`` for an already built push (squeeze) function."""
+    widths = goldberg_widths(F)
+    n = len(widths)
+    belief = Belief.full(F.period).push(F, 0.0)
+    angles, slacks, beliefs = [0.0], [[(0.0, TWO_PI)]], [belief]
+    for i in range(2, n + 1):
+        # push i maps a hull narrower than Theta_{n-i+1} to one narrower than Theta_{n-i}
+        tau = widths[n - i - 1] if n - i >= 1 else 0.0
+        intervals = slack(F, belief, tau)
+        if not intervals:
+            raise RuntimeError("no push realises the plan's step (degenerate push function)")
+        lo, hi = max(intervals, key=lambda iv: iv[1] - iv[0])
+        alpha = float(wrap_angle((lo + hi) / 2.0))
+        belief = belief.push(F, alpha)
+        angles.append(alpha)
+        slacks.append(intervals)
+        beliefs.append(belief)
+    if not belief.is_oriented():
+        raise RuntimeError("plan failed to orient the part (this is a bug)")
+    return Plan(
+        angles=np.array(angles),
+        widths=widths,
+        final_orientation=float(belief.classes()[0]),
+        period=F.period,
+        mode=F.mode,
+        slacks=slacks,
+        beliefs=beliefs,
+        transfer=F,
+    )
+
+
+# --------------------------------------------------------------------------- grid realisation
+
+
+@dataclass(frozen=True)
+class GridPlan:
+    """A plan over grid angles ``alpha = 2*pi*k/n_angles``.
+
+    ``method`` is ``"goldberg"`` when every push of Goldberg's plan had a grid angle inside its
+    slack (then ``optimal`` is True), or ``"bfs"`` when the grid could not realise it and a
+    breadth-first search over grid angles on the exact belief found the plan.
+    """
+
+    actions: list[int]
+    angles: np.ndarray
+    method: str
+    optimal: bool
+    optimal_length: int
+
+
+def _in_intervals(a: np.ndarray, intervals) -> np.ndarray:
+    inside = np.zeros(len(a), dtype=bool)
+    for lo, hi in intervals:
+        inside |= wrap_angle(a - lo) < hi - lo
+    return inside
+
+
+def grid_plan(F: TransferFunction, n_angles: int, max_pushes: int = 20) -> GridPlan:
+    """Realise Goldberg's plan with grid angles, or find the shortest grid plan by BFS."""
+    widths = goldberg_widths(F)
+    n = len(widths)
+    grid = TWO_PI * np.arange(n_angles) / n_angles
+    belief = Belief.full(F.period).push(F, 0.0)
+    actions = [0]
+    for i in range(2, n + 1):
+        tau = widths[n - i - 1] if n - i >= 1 else 0.0
+        intervals = slack(F, belief, tau)
+        ok = np.flatnonzero(_in_intervals(grid, intervals))
+        if len(ok) == 0:
+            break
+        # the grid angle deepest inside its slack interval: the most robust choice
+        depth = np.array([max(min(wrap_angle(grid[k] - lo), hi - lo - wrap_angle(grid[k] - lo))
+                              for lo, hi in intervals if wrap_angle(grid[k] - lo) < hi - lo) for k in ok])
+        k = int(ok[np.argmax(depth)])
+        actions.append(k)
+        belief = belief.push(F, grid[k])
+    else:
+        if belief.is_oriented():
+            return GridPlan(actions, grid[actions], "goldberg", True, n)
+    actions = _bfs(F, grid, max_pushes)
+    return GridPlan(actions, grid[actions], "bfs", len(actions) == n, n)
+
+
+def _bfs(F: TransferFunction, grid: np.ndarray, max_pushes: int) -> list[int]:
+    """Shortest sequence of grid pushes that orients the part, on the exact belief.
+
+    Beliefs are compared modulo the period, rounded to 1e-9 rad. After the first push every
+    belief is a rotated set of consecutive stable orientations, so few distinct ones arise.
+    """
+    def key(b: Belief):
+        return tuple(np.round(b.classes(), 9))
+
+    start = Belief.full(F.period).push(F, 0.0)
+    if start.is_oriented():
+        return [0]
+    frontier = deque([(start, [0])])
+    seen = {key(start)}
+    while frontier:
+        belief, acts = frontier.popleft()
+        if len(acts) >= max_pushes:
+            continue
+        for k, alpha in enumerate(grid):
+            nb = belief.push(F, alpha)
+            if nb.is_oriented():
+                return acts + [k]
+            kk = key(nb)
+            if kk not in seen:
+                seen.add(kk)
+                frontier.append((nb, acts + [k]))
+    raise RuntimeError(f"no plan of at most {max_pushes} grid pushes orients the part")
+
+
+# --------------------------------------------------------------------------- policy
+
+
+class GoldbergPolicy:
+    """Plays Goldberg's plan in ``PushOrient-v0`` (open loop: it never sees the orientation).
+
+    ``reset(obs, info)`` plans for the env's current part (its public ``part``, ``com`` and
+    ``mode``); ``act(obs, info)`` returns the next push as an element of the env's action
+    space. ``result`` describes the plan played: ``method`` ("goldberg" or "bfs"),
+    ``optimal`` and ``optimal_length``.
+    """
+
+    def __init__(self, env):
+        self.env = env
+        self._actions: list = []
+        self._i = 0
+        self.result: GridPlan | None = None
+
+    def reset(self, obs=None, info=None) -> None:
+        u = self.env.unwrapped
+        F = u.transfer
+        if u.action_type == "discrete":
+            self.result = grid_plan(F, u.n_angles)
+            self._actions = [int(a) for a in self.result.actions]
+        else:
+            p = plan_for(F)
+            # alpha = pi * a with a in [-1, 1]
+            a = np.mod(p.angles + np.pi, TWO_PI) - np.pi
+            self._actions = [np.array([x / np.pi], dtype=np.float32) for x in a]
+            self.result = GridPlan(list(range(len(p))), p.angles, "goldberg", True, len(p))
+        self._i = 0
+
+    def act(self, obs=None, info=None):
+        if not self._actions:
+            self.reset(obs, info)
+        a = self._actions[min(self._i, len(self._actions) - 1)]
+        self._i += 1
+        return a
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        if episode_start is not None and np.any(episode_start):
+            self.reset(obs)
+        return self.act(obs), None
+
+
+# --------------------------------------------------------------------------- CLI
+
+
+def plot_plan(p: Plan, vertices, path: str, title: str = "") -> None:
+    """Draw the potential (r or d), the push (squeeze) function and the interval sequence."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    F = p.transfer
+    phi = np.linspace(0.0, TWO_PI, 1441)
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2))
+    ax = axes[0]
+    ax.plot(np.degrees(phi), F.potential(phi), "k-")
+    ax.plot(np.degrees(F.stable), F.potential(F.stable), "go", label="stable (min)")
+    ax.plot(np.degrees(F.unstable), F.potential(F.unstable), "r^", label="unstable (max)")
+    ax.set_xlabel("phi (deg, part frame)")
+    ax.set_ylabel("radius r(phi)" if F.mode == "push" else "diameter d(phi)")
+    ax.set_title("potential")
+    ax.legend(fontsize=8)
+    ax = axes[1]
+    ax.step(np.degrees(phi), np.degrees(F(phi)), where="post", color="b")
+    ax.plot([0, 360], [0, 360], "k:", lw=0.8)
+    ax.set_xlabel("phi (deg)")
+    ax.set_ylabel("F(phi) (deg)")
+    ax.set_title(f"{F.mode} function, period {np.degrees(F.period):.1f} deg")
+    ax = axes[2]
+    v = np.asarray(vertices, dtype=float)
+    ax.set_title(f"plan: {len(p)} {F.mode}es, widths Theta_i (deg)")
+    ax.barh(np.arange(1, len(p.widths) + 1), np.degrees(p.widths), color="tab:orange")
+    ax.axvline(np.degrees(p.period), color="k", ls="--", lw=0.8, label="period T")
+    for i, (a, w) in enumerate(zip(p.angles, p.widths)):
+        ax.text(2, i + 1, f"push {i + 1}: alpha={np.degrees(a):.1f}", va="center", fontsize=8)
+    ax.set_xlabel("Theta_i (deg)")
+    ax.set_ylabel("i")
+    ax.legend(fontsize=8)
+    inset = ax.inset_axes([0.72, 0.05, 0.26, 0.35])
+    inset.fill(np.append(v[:, 0], v[0, 0]), np.append(v[:, 1], v[0, 1]), color="0.6")
+    inset.set_aspect("equal")
+    inset.axis("off")
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def main(argv=None) -> int:
+    from envs.parts import PARTS
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--part", default="pentagon", help=f"one of {sorted(PARTS)}")
+    ap.add_argument("--mode", default="push", choices=["push", "squeeze"])
+    ap.add_argument("--plot", default=None, help="save a figure of r, F and the plan here (PNG)")
+    args = ap.parse_args(argv)
+    if args.part not in PARTS:
+        ap.error(f"unknown part {args.part!r}; choose from {sorted(PARTS)}")
+    v = PARTS[args.part]
+    p = plan(v, args.mode)
+    print(f"part {args.part}: {len(p)} {args.mode}(es), period {np.degrees(p.period):.2f} deg")
+    for i, (a, w) in enumerate(zip(p.angles, p.widths)):
+        print(f"  {args.mode} {i + 1}: alpha = {np.degrees(a):8.3f} deg   Theta_{i + 1} = {np.degrees(w):8.3f} deg")
+    print(f"  final orientation: {np.degrees(p.final_orientation):.3f} deg (mod {np.degrees(p.period):.2f})")
+    if args.plot:
+        plot_plan(p, v, args.plot, title=f"{args.part} ({args.mode})")
+        print(f"  figure: {args.plot}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,461 @@
+"""Radius, diameter, push and squeeze functions of a planar part: the models of sensorless orienting.
+
+This module implements the lecture's parts-orienting mechanics (Mason, *Mechanics of
+Manipulation*; Goldberg 1993, "Orienting polygonal parts without sensors") as pure
+functions of the part's geometry.
+
+Conventions (binding for the whole package):
+
+- A part is a sequence of >= 3 ``(x, y)`` vertices in the part frame, either winding, forming
+  a simple polygon of positive area with finite coordinates. Non-convex parts are allowed:
+  a pusher only ever touches the convex hull. The centre of mass ``com`` defaults to the
+  area centroid; a given ``com`` must lie strictly inside the convex hull.
+- Radius function ``r(phi) = max_v (v - com) . (cos phi, sin phi)`` over hull vertices ``v``:
+  the distance from the com to the supporting line whose outward normal is ``phi``.
+  Diameter function ``d(phi) = r(phi) + r(phi + pi)``.
+- Part orientation ``theta`` is the CCW rotation of the part frame in the world. A square push
+  in world direction ``alpha`` (the direction the pusher moves) leaves the part at
+  ``theta' = alpha + pi - F(alpha + pi - theta)``: ``alpha + pi - theta`` is the part-frame
+  direction of the contact normal, and ``F`` the push function. A squeeze whose jaws close
+  along ``alpha`` uses the same formula with the squeeze function.
+- Push function: maxima of ``r`` are unstable, minima stable; every orientation in
+  ``[u_k, u_{k+1})`` (two consecutive maxima) maps to the minimum between them. The steps are
+  half-open so that ``F`` is a right-continuous monotone step function; the choice at the
+  maxima themselves only matters on a set of measure zero. Squeeze function: the same from
+  ``d`` (period ``pi``).
+
+Everything is exact, not sampled: ``r`` (and ``d``) is a piecewise sinusoid ``w_k . u(phi)``
+with breakpoints at hull-edge normals, so its minima are edge normals whose foot from the com
+lies inside the edge and its maxima are vertex directions inside their normal cones, both in
+closed form. The symmetry period is found from the extremum sets and then imposed exactly,
+so a regular polygon keeps its symmetry.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Sequence
+
+import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+TWO_PI = 2.0 * np.pi
+#: Orientations equal within this (radians, modulo the period) are one orientation.
+ORIENTATION_TOL = 1e-6
+# Relative tolerance of the extremum classification and of the symmetry test: far below any
+# physically meaningful angle, far above floating-point noise of cos/sin vertex coordinates.
+_EXTREMUM_TOL = 1e-12
+_PERIOD_TOL = 1e-9
+
+__all__ = [
+    "ORIENTATION_TOL",
+    "TransferFunction",
+    "Belief",
+    "validate_part",
+    "convex_hull",
+    "radius_function",
+    "diameter_function",
+    "push_function",
+    "squeeze_function",
+    "transfer_function",
+    "predict_orientation",
+    "wrap_angle",
+]
+
+
+def wrap_angle(a):
+    """Angle(s) reduced to ``[0, 2*pi)``."""
+    out = np.mod(a, TWO_PI)
+    # np.mod can return exactly 2*pi for tiny negative inputs.
+    return np.where(out >= TWO_PI, 0.0, out) if np.ndim(out) else (0.0 if out >= TWO_PI else float(out))
+
+
+# --------------------------------------------------------------------------- validation
+
+
+def validate_part(vertices, com=None, name: str = "vertices"):
+    """Check a part and return ``(vertices, com)`` as float arrays, vertices CCW.
+
+    Raises ``ValueError`` naming ``name`` (or ``com``) for fewer than 3 vertices, NaN/inf,
+    zero area or all collinear, self-intersection, or a com not strictly inside the hull.
+    Repeated consecutive vertices (and a closing repeat of the first) are dropped.
+    """
+    try:
+        v = np.asarray(vertices, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a sequence of (x, y) pairs: {exc}") from None
+    if v.ndim != 2 or v.shape[1] != 2:
+        raise ValueError(f"{name} must have shape (n, 2), got {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{name} contains NaN or infinite coordinates")
+    if len(v) >= 2:
+        keep = np.any(v != np.roll(v, 1, axis=0), axis=1)
+        if len(v) > 1 and not keep.any():
+            keep[0] = True
+        v = v[keep]
+    if len(v) < 3:
+        raise ValueError(f"{name} needs at least 3 distinct vertices, got {len(v)}")
+    poly = Polygon(v)
+    scale = float(np.max(np.ptp(v, axis=0)))
+    centred = v - v.mean(axis=0)
+    sv = np.linalg.svd(centred, compute_uv=False)
+    if scale == 0.0 or sv[1] <= 1e-12 * sv[0]:
+        raise ValueError(f"{name} has zero area: all vertices are collinear")
+    if not poly.is_valid:
+        raise ValueError(f"{name} is not a simple polygon (it self-intersects): {shapely.is_valid_reason(poly)}")
+    if not poly.area > 1e-12 * scale**2:
+        raise ValueError(f"{name} has zero area")
+    if not poly.exterior.is_ccw:
+        v = v[::-1].copy()
+        poly = Polygon(v)
+    if com is None:
+        c = np.array(poly.centroid.coords[0], dtype=float)
+    else:
+        try:
+            c = np.asarray(com, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise ValueError(f"com must be an (x, y) pair, got {com!r}") from None
+        if c.shape != (2,) or not np.all(np.isfinite(c)):
+            raise ValueError(f"com must be a finite (x, y) pair, got {com!r}")
+        hull = poly.convex_hull
+        if not hull.contains(shapely.Point(c)) or hull.exterior.distance(shapely.Point(c)) <= 1e-12 * scale:
+            raise ValueError(f"com {tuple(c)} must lie strictly inside the part's convex hull")
+    return v, c
+
+
+def convex_hull(vertices) -> np.ndarray:
+    """The convex hull's vertices, CCW, without collinear points (shapely/GEOS)."""
+    hull = shapely.geometry.polygon.orient(Polygon(vertices).convex_hull, 1.0)
+    h = np.asarray(hull.exterior.coords, dtype=float)  # closed ring: h[-1] == h[0]
+    # GEOS keeps no collinear points in practice; drop near-collinear ones anyway, because a
+    # zero-width normal cone would create a spurious breakpoint.
+    e = np.diff(np.concatenate((h[-2:-1], h)), axis=0)  # e[i] = h[i] - h[i-1]
+    e_prev, e_next = e[:-1], e[1:]
+    cross = e_prev[:, 0] * e_next[:, 1] - e_prev[:, 1] * e_next[:, 0]
+    scale = np.hypot(e_prev[:, 0], e_prev[:, 1]) * np.hypot(e_next[:, 0], e_next[:, 1])
+    return h[:-1][cross > 1e-12 * scale]
+
+
+# --------------------------------------------------------------------------- piecewise sinusoids
+
+
+@dataclass(frozen=True)
+class _PiecewiseSinusoid:
+    """``f(phi) = w_k . (cos phi, sin phi)`` for ``phi`` in ``[b_k, b_{k+1})``, 2*pi-periodic.
+
+    ``breaks`` sorted in ``[0, 2*pi)``; ``weights[k]`` is the vector of the piece starting
+    at ``breaks[k]``.
+    """
+
+    breaks: np.ndarray
+    weights: np.ndarray
+
+    def __call__(self, phi):
+        phi = np.asarray(phi, dtype=float)
+        p = np.mod(phi, TWO_PI)
+        k = np.searchsorted(self.breaks, p, side="right") - 1  # -1 wraps to the last piece
+        w = self.weights[k]
+        return w[..., 0] * np.cos(phi) + w[..., 1] * np.sin(phi)
+
+    def extrema(self):
+        """Exact (minima, maxima) in ``[0, 2*pi)``.
+
+        ``f`` is a support function (of the hull, or of the difference body for ``d``), so its
+        derivative only jumps upward at breakpoints: breakpoints can be minima, never maxima,
+        and a maximum is the peak ``angle(w_k)`` of a piece, which lies inside that piece
+        exactly when the derivative is positive at its start and negative at its end.
+        """
+        b = self.breaks
+        w = self.weights
+        w_prev = np.concatenate((w[-1:], w[:-1]))
+        b_next = np.concatenate((b[1:], b[:1]))
+        # derivative of w . u(phi) is w . (-sin phi, cos phi)
+        def deriv(ww, phi):
+            return -ww[:, 0] * np.sin(phi) + ww[:, 1] * np.cos(phi)
+
+        scale = np.sqrt((w * w).sum(axis=1).max())
+        tol = _EXTREMUM_TOL * scale
+        d_right = deriv(w, b)  # at the start of piece k, from piece k
+        d_left = deriv(w_prev, b)  # at b_k, from piece k-1
+        d_end = deriv(w, b_next)  # at the end of piece k, from piece k
+        minima = b[(d_left < -tol) & (d_right > tol)]
+        peak = (d_right > tol) & (d_end < -tol)
+        maxima = wrap_angle(np.arctan2(w[peak, 1], w[peak, 0]))
+        return np.sort(minima), np.sort(np.atleast_1d(maxima))
+
+
+def _radius_sinusoid(hull_rel: np.ndarray) -> _PiecewiseSinusoid:
+    """r(phi) for hull vertices relative to the com (CCW): vertex i supports its normal cone,
+    which runs from the normal of edge (i-1, i) to the normal of edge (i, i+1)."""
+    nxt = np.concatenate((hull_rel[1:], hull_rel[:1]))
+    edge = nxt - hull_rel  # edge i: v_i -> v_{i+1}
+    normal = wrap_angle(np.arctan2(edge[:, 1], edge[:, 0]) - np.pi / 2)  # outward for CCW
+    # The piece starting at the normal of edge i is supported by vertex i+1.
+    order = np.argsort(normal)
+    return _PiecewiseSinusoid(normal[order], nxt[order])
+
+
+def _diameter_sinusoid(r: _PiecewiseSinusoid) -> _PiecewiseSinusoid:
+    """d(phi) = r(phi) + r(phi + pi): breakpoints of both terms, weights w(phi) - w(phi + pi)."""
+    breaks = np.sort(np.concatenate([r.breaks, wrap_angle(r.breaks - np.pi)]))
+    # parallel edges give (numerically) shared breakpoints: merge them
+    keep = np.append(True, np.diff(breaks) > _EXTREMUM_TOL * TWO_PI)
+    breaks = breaks[keep]
+    if len(breaks) > 1 and breaks[0] + TWO_PI - breaks[-1] <= _EXTREMUM_TOL * TWO_PI:
+        breaks = breaks[:-1]
+    # Evaluate the supporting vertex of each piece at its midpoint (robust to shared breaks).
+    mids = (breaks + np.diff(np.append(breaks, breaks[0] + TWO_PI)) / 2.0)
+    def support(phi):
+        k = np.searchsorted(r.breaks, np.mod(phi, TWO_PI), side="right") - 1
+        return r.weights[k]
+    weights = support(mids) - support(mids + np.pi)
+    return _PiecewiseSinusoid(breaks, weights)
+
+
+def _prepare(vertices, com):
+    v, c = validate_part(vertices, com)
+    return _radius_sinusoid(convex_hull(v) - c)
+
+
+def radius_function(vertices, com=None) -> Callable:
+    """``r(phi)``: distance from the com to the supporting line with outward normal ``phi``.
+
+    Returns a callable vectorised over ``phi`` (numpy arrays in, arrays out).
+    """
+    return _prepare(vertices, com)
+
+
+def diameter_function(vertices, com=None) -> Callable:
+    """``d(phi) = r(phi) + r(phi + pi)``: the part's width between parallel jaws at ``phi``."""
+    return _diameter_sinusoid(_prepare(vertices, com))
+
+
+# --------------------------------------------------------------------------- transfer functions
+
+
+@dataclass(frozen=True)
+class TransferFunction:
+    """A push (or squeeze) function: a monotone step function on the lifted line.
+
+    ``F(phi) = stable_k`` for ``phi`` in ``[u_k, u_{k+1})`` and ``F(phi + 2*pi) = F(phi) + 2*pi``;
+    with symmetry period ``T`` also ``F(phi + T) = F(phi) + T`` exactly.
+
+    Attributes:
+        stable: sorted stable orientations (minima of the potential) in ``[0, 2*pi)``.
+        unstable: sorted unstable orientations (maxima) in ``[0, 2*pi)``.
+        period: the symmetry period ``T = 2*pi/k`` (smallest with ``F(phi+T) == F(phi)+T``).
+        potential: the function whose minima are stable (``r`` for push, ``d`` for squeeze).
+        mode: ``"push"`` or ``"squeeze"``.
+    """
+
+    stable: np.ndarray
+    unstable: np.ndarray
+    period: float
+    potential: Callable
+    mode: str
+    # one period's worth, lifted: steps [_u[i], _u[i+1]) map to _s[i]; _u[0] in [0, T)
+    _u: np.ndarray
+    _s: np.ndarray
+
+    def __call__(self, phi):
+        phi = np.asarray(phi, dtype=float)
+        T = self.period
+        q = np.floor((phi - self._u[0]) / T)
+        p = phi - q * T
+        # floating guard: p must lie in [u0, u0 + T)
+        # p lies in [u_0, u_0 + T) up to rounding; the guards keep k a valid step index
+        k = np.minimum(np.maximum(np.searchsorted(self._u, p, side="right") - 1, 0), len(self._s) - 1)
+        return self._s[k] + q * T
+
+    @property
+    def steps(self) -> np.ndarray:
+        """``(m, 3)`` rows ``(u_k, u_{k+1}, s_k)`` over one full turn, lifted, u_0 in [0, T)."""
+        reps = int(round(TWO_PI / self.period))
+        m = len(self._s)
+        u = np.concatenate([self._u[:-1] + i * self.period for i in range(reps)] + [[self._u[0] + TWO_PI]])
+        s = np.concatenate([self._s + i * self.period for i in range(reps)])
+        return np.column_stack([u[:-1], u[1:], s]) if m else np.zeros((0, 3))
+
+    @property
+    def step_widths(self) -> np.ndarray:
+        """Widths of the steps over one period."""
+        return np.diff(self._u)
+
+    def apply(self, theta, alpha):
+        """World orientation(s) after a push (squeeze) along ``alpha`` from ``theta``.
+
+        ``theta' = alpha + pi - F(alpha + pi - theta)``, in ``[0, 2*pi)``.
+        """
+        return wrap_angle(alpha + np.pi - self(alpha + np.pi - np.asarray(theta, dtype=float)))
+
+
+def _find_period(stable: np.ndarray, unstable: np.ndarray, base: int) -> int:
+    """Largest k (a multiple of ``base``) such that both extremum sets are invariant under a
+    rotation by 2*pi/k. The transfer function depends only on these sets, so this is the
+    exact symmetry of F. k must divide the number of stable points (orbits have size k)."""
+    m = len(stable)
+    for k in sorted((k for k in range(base, m + 1, base) if m % k == 0), reverse=True):
+        T = TWO_PI / k
+        ok = True
+        for pts in (stable, unstable):
+            # circular distance from each rotated point to its nearest original point
+            dev = np.abs(np.mod((pts + T)[:, None] - pts[None, :] + np.pi, TWO_PI) - np.pi)
+            if dev.min(axis=1).max(initial=0.0) > _PERIOD_TOL:
+                ok = False
+                break
+        if ok:
+            return k
+    return base
+
+
+def _symmetrise(pts: np.ndarray, k: int) -> np.ndarray:
+    """Make a set invariant under rotation by 2*pi/k exactly: each orbit is replaced by its
+    mean representative plus multiples of the period (the set is already invariant within
+    ``_PERIOD_TOL``, see ``_find_period``)."""
+    if k == 1:
+        return pts
+    T = TWO_PI / k
+    n = len(pts) // k
+    reps = []
+    for p in pts[:n]:
+        members = p + np.arange(k) * T
+        # deviation of the nearest actual point from each ideal orbit position
+        dev = np.mod(pts[None, :] - members[:, None] + np.pi, TWO_PI) - np.pi
+        nearest = dev[np.arange(k), np.argmin(np.abs(dev), axis=1)]
+        reps.append(p + nearest.mean())
+    reps = np.asarray(reps)
+    return np.sort(wrap_angle(np.concatenate([reps + i * T for i in range(k)])))
+
+
+def _transfer(potential: _PiecewiseSinusoid, mode: str, base: int) -> TransferFunction:
+    stable, unstable = potential.extrema()
+    if len(stable) == 0 or len(stable) != len(unstable):
+        # Cannot happen for a com strictly inside the hull (r > 0 has a minimum and a
+        # maximum and they alternate); guard against silent garbage.
+        raise ValueError("part is degenerate: its potential has no isolated extrema")
+    k = _find_period(stable, unstable, base)
+    T = TWO_PI / k
+    n = len(stable) // k  # extrema per period
+    stable = _symmetrise(stable, k)
+    unstable = _symmetrise(unstable, k)
+    # One period of steps [u_i, u_{i+1}) -> s_i, starting at the first unstable point (< T).
+    u = np.append(unstable[:n], unstable[0] + T)
+    s_all = np.concatenate([stable, stable + TWO_PI])
+    s = s_all[np.searchsorted(s_all, u[:-1], side="right")]  # the stable point after u_i
+    return TransferFunction(stable=stable, unstable=unstable, period=T, potential=potential, mode=mode, _u=u, _s=s)
+
+
+def push_function(vertices, com=None) -> TransferFunction:
+    """The push function of a part: every contact-normal direction ``phi`` (part frame) to the
+    stable edge normal it rotates to under a square push (Mason; Goldberg 1993)."""
+    return _transfer(_prepare(vertices, com), "push", 1)
+
+
+def squeeze_function(vertices, com=None) -> TransferFunction:
+    """The squeeze function: the same construction from the diameter function (period pi)."""
+    return _transfer(_diameter_sinusoid(_prepare(vertices, com)), "squeeze", 2)
+
+
+def transfer_function(vertices, com=None, mode: str = "push") -> TransferFunction:
+    """``push_function`` or ``squeeze_function`` by name."""
+    if mode == "push":
+        return push_function(vertices, com)
+    if mode == "squeeze":
+        return squeeze_function(vertices, com)
+    raise ValueError(f"mode must be 'push' or 'squeeze', got {mode!r}")
+
+
+def predict_orientation(transfer: TransferFunction, theta, alpha):
+    """``theta' = alpha + pi - F(alpha + pi - theta)`` in ``[0, 2*pi)``."""
+    return transfer.apply(theta, alpha)
+
+
+# --------------------------------------------------------------------------- beliefs
+
+
+def _dedupe_mod(points: np.ndarray, period: float, tol: float) -> np.ndarray:
+    """Sorted points in [0, 2*pi), merging points closer than tol (circularly)."""
+    p = np.sort(wrap_angle(points))
+    if len(p) <= 1:
+        return p
+    keep = np.empty(len(p), dtype=bool)
+    keep[0] = True
+    np.greater(p[1:] - p[:-1], tol, out=keep[1:])
+    p = p[keep]
+    if len(p) > 1 and (p[0] + TWO_PI - p[-1]) <= tol:
+        p = p[:-1]
+    return p
+
+
+@dataclass(frozen=True)
+class Belief:
+    """The possibilistic belief: the set of world orientations still possible.
+
+    ``orientations is None`` means the whole circle (before the first push); afterwards it is a
+    finite sorted array in ``[0, 2*pi)``. ``period`` is the part's symmetry period: success is
+    every possible orientation equal modulo ``period`` within ``ORIENTATION_TOL``.
+    """
+
+    orientations: np.ndarray | None
+    period: float
+
+    @classmethod
+    def full(cls, period: float) -> "Belief":
+        return cls(None, float(period))
+
+    @property
+    def is_full(self) -> bool:
+        return self.orientations is None
+
+    def push(self, transfer: TransferFunction, alpha: float) -> "Belief":
+        """The belief after a push (squeeze) along world direction ``alpha``."""
+        if self.orientations is None:
+            # every contact normal occurs, so every stable orientation is possible
+            new = wrap_angle(alpha + np.pi - transfer.stable)
+        else:
+            new = transfer.apply(self.orientations, alpha)
+        return Belief(_dedupe_mod(np.asarray(new, dtype=float), self.period, 1e-12), self.period)
+
+    def classes(self) -> np.ndarray:
+        """Distinct orientations modulo ``period``, sorted in ``[0, period)``."""
+        if self.orientations is None:
+            raise ValueError("the whole circle has no finite set of classes")
+        p = np.sort(np.mod(self.orientations, self.period))
+        if len(p) <= 1:
+            return p
+        keep = np.empty(len(p), dtype=bool)
+        keep[0] = True
+        np.greater(p[1:] - p[:-1], ORIENTATION_TOL, out=keep[1:])
+        p = p[keep]
+        if len(p) > 1 and p[0] + self.period - p[-1] <= ORIENTATION_TOL:
+            p = p[:-1]
+        return p
+
+    def interval_hull(self) -> tuple[float, float]:
+        """Goldberg's conservative ``p(Theta)``: the shortest arc ``(start, width)`` holding every
+        possible orientation, modulo the period. The whole circle gives ``(0, period)``."""
+        if self.orientations is None:
+            return 0.0, self.period
+        c = self.classes()
+        if len(c) == 1:
+            return float(c[0]), 0.0
+        gaps = np.empty(len(c))
+        np.subtract(c[1:], c[:-1], out=gaps[:-1])
+        gaps[-1] = c[0] + self.period - c[-1]
+        i = int(gaps.argmax())  # the largest gap is outside the hull
+        start = c[(i + 1) % len(c)]
+        return float(start), float(self.period - gaps[i])
+
+    def is_oriented(self) -> bool:
+        """Every possible orientation is the same modulo the period."""
+        return self.orientations is not None and len(self.classes()) == 1
+
+    def mask(self, n_bins: int) -> np.ndarray:
+        """An ``n_bins`` mask of world orientations: bin b covers ``[2*pi*b/n, 2*pi*(b+1)/n)``."""
+        if self.orientations is None:
+            return np.ones(n_bins, dtype=np.float32)
+        m = np.zeros(n_bins, dtype=np.float32)
+        idx = np.floor(self.orientations / TWO_PI * n_bins).astype(int) % n_bins
+        m[idx] = 1.0
+        return m
