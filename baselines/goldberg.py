@@ -41,16 +41,13 @@ from envs.orienting import (
     TWO_PI,
     Belief,
     TransferFunction,
+    goldberg_widths,
     transfer_function,
     wrap_angle,
 )
+from envs.orienting import _STRICT, _windows
 
 __all__ = ["Plan", "GridPlan", "plan", "goldberg_widths", "slack", "grid_plan", "GoldbergPolicy"]
-
-# Image widths must be strictly below the bound; ties within this are treated as failures,
-# so a plan never depends on floating-point luck.
-_STRICT = 1e-9
-
 
 @dataclass(frozen=True)
 class Plan:
@@ -79,54 +76,6 @@ class Plan:
 
     def __len__(self) -> int:
         return len(self.angles)
-
-
-_LIFT_CACHE: dict[int, tuple] = {}
-
-
-def _lifted(F: TransferFunction, periods: int = 3):
-    """Unstable points ``U`` and stable points ``S`` lifted over several periods."""
-    cached = _LIFT_CACHE.get(id(F))
-    if cached is not None and cached[0] is F:
-        return cached[1]
-    T = F.period
-    n = len(F._s)
-    shifts = np.repeat(np.arange(periods) * T, n)
-    U = np.append(np.tile(F._u[:-1], periods) + shifts, F._u[0] + periods * T)
-    S = np.tile(F._s, periods) + shifts
-    if len(_LIFT_CACHE) > 64:
-        _LIFT_CACHE.clear()
-    _LIFT_CACHE[id(F)] = (F, (U, S, n))
-    return U, S, n
-
-
-def _windows(F: TransferFunction, tau: float):
-    """For each step k of one period: the end index j(k) of the widest window starting at
-    ``u_k`` whose image is narrower than ``tau`` (``s_j - s_k < tau``)."""
-    U, S, n = _lifted(F)
-    j = np.searchsorted(S, S[:n] + (tau - _STRICT), side="left") - 1
-    return U, S, n, j
-
-
-def goldberg_widths(F: TransferFunction) -> np.ndarray:
-    """The sequence ``Theta_1 .. Theta_n`` of Goldberg's algorithm (``n`` = plan length)."""
-    T = F.period
-    widths = [float(F.step_widths.max())]
-    n = len(F._s)
-    if n == 1:  # one stable orientation per period: a single push orients the part
-        return np.array(widths)
-    while True:
-        U, S, n, j = _windows(F, widths[-1])
-        w = U[j + 1] - U[:n]
-        widths.append(float(w.max()))
-        if np.any(j - np.arange(n) >= n - 1):
-            # some window holds a whole period: the first push, from the whole circle, lands
-            # in an interval narrower than the previous width (the loop's exit, Theta >= T)
-            return np.array(widths)
-        if widths[-1] <= widths[-2] + _STRICT:
-            raise RuntimeError("Goldberg's iteration made no progress (degenerate push function)")
-        if len(widths) > 4 * n + 2:
-            raise RuntimeError("Goldberg's iteration did not terminate")
 
 
 def slack(F: TransferFunction, belief: Belief, tau: float) -> list[tuple[float, float]]:
@@ -248,8 +197,18 @@ def _bfs(F: TransferFunction, grid: np.ndarray, max_pushes: int) -> list[int]:
     Beliefs are compared modulo the period, rounded to 1e-9 rad. After the first push every
     belief is a rotated set of consecutive stable orientations, so few distinct ones arise.
     """
+    step = grid[1] - grid[0] if len(grid) > 1 else TWO_PI
+
     def key(b: Belief):
-        return tuple(np.round(b.classes(), 9))
+        # Every reachable belief is a grid rotation of a set of stable orientations, and a
+        # push's effect commutes with rotating both belief and push, so beliefs that differ
+        # by a grid rotation are one search state: key = shape (circular gaps from a
+        # canonical start) + the start's offset from the grid.
+        c = b.classes()
+        gaps = np.diff(np.append(c, c[0] + F.period))
+        rots = [tuple(np.round(np.roll(gaps, -i), 7)) for i in range(len(c))]
+        i = min(range(len(c)), key=rots.__getitem__)
+        return rots[i], round(float(np.mod(c[i], step)), 6) % round(step, 6)
 
     start = Belief.full(F.period).push(F, 0.0)
     if start.is_oriented():

@@ -61,6 +61,7 @@ __all__ = [
     "transfer_function",
     "predict_orientation",
     "wrap_angle",
+    "goldberg_widths",
 ]
 
 
@@ -369,6 +370,66 @@ def transfer_function(vertices, com=None, mode: str = "push") -> TransferFunctio
 def predict_orientation(transfer: TransferFunction, theta, alpha):
     """``theta' = alpha + pi - F(alpha + pi - theta)`` in ``[0, 2*pi)``."""
     return transfer.apply(theta, alpha)
+
+
+# --------------------------------------------------------------------------- Goldberg's widths
+
+# Image widths must be strictly below the bound; ties within this are treated as failures,
+# so a plan never depends on floating-point luck.
+_STRICT = 1e-9
+
+_LIFT_CACHE: dict[int, tuple] = {}
+
+
+def _lifted(F: TransferFunction, periods: int = 3):
+    """Unstable points ``U`` and stable points ``S`` lifted over several periods."""
+    cached = _LIFT_CACHE.get(id(F))
+    if cached is not None and cached[0] is F:
+        return cached[1]
+    T = F.period
+    n = len(F._s)
+    shifts = np.repeat(np.arange(periods) * T, n)
+    U = np.append(np.tile(F._u[:-1], periods) + shifts, F._u[0] + periods * T)
+    S = np.tile(F._s, periods) + shifts
+    if len(_LIFT_CACHE) > 64:
+        _LIFT_CACHE.clear()
+    _LIFT_CACHE[id(F)] = (F, (U, S, n))
+    return U, S, n
+
+
+def _windows(F: TransferFunction, tau: float):
+    """For each step k of one period: the end index j(k) of the widest window starting at
+    ``u_k`` whose image is narrower than ``tau`` (``s_j - s_k < tau``)."""
+    U, S, n = _lifted(F)
+    j = np.searchsorted(S, S[:n] + (tau - _STRICT), side="left") - 1
+    return U, S, n, j
+
+
+def goldberg_widths(F: TransferFunction) -> np.ndarray:
+    """Goldberg (1993): the widths ``Theta_1 .. Theta_n``, ``n`` the shortest plan's length.
+
+    ``Theta_1`` is the widest step; ``Theta_{i+1}`` the widest interval whose image is narrower
+    than ``Theta_i``; the sequence ends once an interval of a whole period qualifies. The plan
+    itself is built in ``baselines.goldberg``.
+    """
+    T = F.period
+    widths = [float(F.step_widths.max())]
+    n = len(F._s)
+    if n == 1:  # one stable orientation per period: a single push orients the part
+        return np.array(widths)
+    while True:
+        U, S, n, j = _windows(F, widths[-1])
+        w = U[j + 1] - U[:n]
+        widths.append(float(w.max()))
+        if np.any(j - np.arange(n) >= n - 1):
+            # some window holds a whole period: the first push, from the whole circle, lands
+            # in an interval narrower than the previous width (the loop's exit, Theta >= T)
+            return np.array(widths)
+        if widths[-1] <= widths[-2] + _STRICT:
+            raise RuntimeError("Goldberg's iteration made no progress (degenerate push function)")
+        if len(widths) > 4 * n + 2:
+            raise RuntimeError("Goldberg's iteration did not terminate")
+
 
 
 # --------------------------------------------------------------------------- beliefs

@@ -1,0 +1,235 @@
+"""Radius, diameter, push and squeeze functions: known answers, properties, bad input."""
+
+import numpy as np
+import pytest
+from hypothesis import assume, given
+from hypothesis import strategies as st
+
+from envs.orienting import (
+    ORIENTATION_TOL,
+    Belief,
+    convex_hull,
+    diameter_function,
+    push_function,
+    radius_function,
+    squeeze_function,
+    validate_part,
+)
+from envs.parts import PARTS
+from tests.strategies import polygons
+
+TWO_PI = 2 * np.pi
+
+
+def regular(n, phase=0.0, radius=1.0):
+    a = phase + TWO_PI * np.arange(n) / n
+    return np.column_stack([radius * np.cos(a), radius * np.sin(a)])
+
+
+def brute_radius(v, com, phi):
+    h = convex_hull(v) - com
+    u = np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+    return (u @ h.T).max(axis=-1)
+
+
+# --------------------------------------------------------------------------- known answers
+
+
+def test_square_radius_and_push_function():
+    sq = PARTS["square"]
+    r = radius_function(sq)
+    np.testing.assert_allclose(r(np.array([0.0, np.pi / 4, np.pi / 2])), [0.5, np.sqrt(0.5), 0.5])
+    F = push_function(sq)
+    np.testing.assert_allclose(F.stable, [0, np.pi / 2, np.pi, 3 * np.pi / 2], atol=1e-12)
+    np.testing.assert_allclose(F.unstable, np.pi / 4 + np.arange(4) * np.pi / 2, atol=1e-12)
+    assert F.period == pytest.approx(np.pi / 2)
+    # between two corners the part settles on the edge between them
+    np.testing.assert_allclose(F(np.array([0.1, -0.7, 1.0, 2.0])), [0.0, 0.0, np.pi / 2, np.pi / 2], atol=1e-12)
+
+
+def test_rectangle_unstable_at_diagonals():
+    F = push_function(PARTS["rectangle"])  # 2 x 1
+    d = np.arctan2(0.5, 1.0)
+    np.testing.assert_allclose(F.unstable, [d, np.pi - d, np.pi + d, TWO_PI - d], atol=1e-12)
+    assert F.period == pytest.approx(np.pi)
+
+
+def test_right_triangle_extrema_from_edges():
+    # 3-4-5 triangle: every edge's foot from the centroid lies inside it -> 3 stable edges
+    F = push_function(PARTS["right-triangle"])
+    assert len(F.stable) == 3 and len(F.unstable) == 3
+    assert F.period == pytest.approx(TWO_PI)
+    # the hypotenuse's outward normal is a stable orientation
+    hyp = np.arctan2(3.0, 4.0)  # normal of the edge from (0.9, 0) to (0, 1.2)
+    assert np.min(np.abs(F.stable - hyp)) < 1e-12
+
+
+def test_obtuse_triangle_has_unstable_edge():
+    # a very obtuse triangle: the foot of the com on a short edge falls outside it
+    tri = np.array([[0.0, 0.0], [10.0, 0.0], [11.0, 1.0]])
+    F = push_function(tri)
+    # centroid (7, 1/3): its foot lies inside the base and the long edge, not the short edge
+    base, long_edge = 1.5 * np.pi, np.mod(np.arctan2(-1.0, -11.0) - np.pi / 2, TWO_PI)
+    np.testing.assert_allclose(F.stable, np.sort([base, long_edge]), atol=1e-12)
+    short_normal = np.mod(np.pi / 4 - np.pi / 2, TWO_PI)
+    assert np.abs(F.stable - short_normal).min() > 0.1
+    assert F.period == pytest.approx(TWO_PI)
+
+
+@pytest.mark.parametrize("n", [3, 4, 5, 6, 7, 8, 12, 17])
+@pytest.mark.parametrize("phase", [0.0, 0.3, 1.234])
+def test_regular_polygons_keep_symmetry(n, phase):
+    v = regular(n, phase) * 3.7 + [1.3, -2.1]
+    F = push_function(v)
+    assert F.period == pytest.approx(TWO_PI / n, rel=1e-12)
+    S = squeeze_function(v)
+    assert S.period == pytest.approx(TWO_PI / (n if n % 2 == 0 else 2 * n), rel=1e-12)
+    x = np.linspace(-10, 10, 2001) + 1e-3
+    np.testing.assert_allclose(F(x + F.period), F(x) + F.period, atol=1e-12)
+    np.testing.assert_allclose(S(x + S.period), S(x) + S.period, atol=1e-12)
+
+
+def test_squeeze_function_period_pi_at_most():
+    S = squeeze_function(PARTS["pentagon"])
+    assert S.period == pytest.approx(np.pi)
+    d = diameter_function(PARTS["pentagon"])
+    phi = np.linspace(0, TWO_PI, 500)
+    np.testing.assert_allclose(d(phi), d(phi + np.pi), atol=1e-12)
+
+
+def test_nonconvex_part_uses_hull():
+    L = PARTS["L"]
+    hull = convex_hull(L)
+    assert len(hull) == 5
+    _, com = validate_part(L)
+    r1, r2 = radius_function(L, com), radius_function(hull, com)
+    phi = np.linspace(0, TWO_PI, 300)
+    np.testing.assert_allclose(r1(phi), r2(phi))
+
+
+# --------------------------------------------------------------------------- properties
+
+
+@given(polygons())
+def test_radius_function_matches_definition(v):
+    r = radius_function(v)
+    _, com = validate_part(v)
+    phi = np.linspace(-7, 7, 257)
+    np.testing.assert_allclose(r(phi), brute_radius(v, com, phi), rtol=1e-9, atol=1e-12)
+
+
+@given(polygons())
+def test_diameter_is_sum_of_opposite_radii(v):
+    r, d = radius_function(v), diameter_function(v)
+    phi = np.linspace(0, TWO_PI, 301)
+    np.testing.assert_allclose(d(phi), r(phi) + r(phi + np.pi), rtol=1e-9, atol=1e-12)
+
+
+@given(polygons(), st.sampled_from(["push", "squeeze"]))
+def test_extrema_are_local_extrema_and_alternate(v, mode):
+    F = push_function(v) if mode == "push" else squeeze_function(v)
+    pot = F.potential
+    eps = 1e-5
+    for s in F.stable:
+        assert pot(s) <= pot(s - eps) + 1e-12 and pot(s) <= pot(s + eps) + 1e-12
+    for u in F.unstable:
+        assert pot(u) >= pot(u - eps) - 1e-12 and pot(u) >= pot(u + eps) - 1e-12
+    # stable and unstable points alternate around the circle
+    tags = np.concatenate([np.zeros(len(F.stable)), np.ones(len(F.unstable))])
+    order = np.argsort(np.concatenate([F.stable, F.unstable]))
+    assert np.all(np.diff(tags[order]) != 0)
+    # between consecutive maxima r has no lower value than at the stable point (sampled)
+    for lo, hi, s in F.steps:
+        grid = np.linspace(lo, hi, 60)[1:-1]
+        assert pot(grid).min() >= pot(s) - 1e-9
+
+
+@given(polygons(), st.sampled_from(["push", "squeeze"]), st.floats(-20, 20))
+def test_transfer_idempotent_monotone_equivariant(v, mode, x0):
+    F = push_function(v) if mode == "push" else squeeze_function(v)
+    x = x0 + np.linspace(0, 3 * TWO_PI, 997)
+    # away from step boundaries (measure zero, where rounding decides)
+    dist = np.abs(np.mod(x[:, None] - F.unstable[None, :] + np.pi, TWO_PI) - np.pi).min(axis=1)
+    x = x[dist > 1e-9]
+    y = F(x)
+    assert np.all(np.diff(y) >= 0)  # monotone
+    np.testing.assert_allclose(F(y), y, atol=1e-12)  # idempotent
+    np.testing.assert_allclose(F(x + TWO_PI), y + TWO_PI, atol=1e-9)
+    np.testing.assert_allclose(F(x + F.period), y + F.period, atol=1e-9)
+    assert np.all(np.abs(y - x) < TWO_PI)  # a push turns the part by less than a turn
+    k = round(TWO_PI / F.period)
+    assert TWO_PI / k == pytest.approx(F.period)
+
+
+@given(polygons())
+def test_stable_points_are_edge_normals_with_foot_inside(v):
+    v2, com = validate_part(v)
+    h = convex_hull(v2)
+    F = push_function(v2)
+    edges = np.roll(h, -1, axis=0) - h
+    normals = np.mod(np.arctan2(edges[:, 1], edges[:, 0]) - np.pi / 2, TWO_PI)
+    t = np.einsum("ij,ij->i", com - h, edges) / np.einsum("ij,ij->i", edges, edges)
+    expected = np.sort(normals[(t > 1e-9) & (t < 1 - 1e-9)])
+    np.testing.assert_allclose(np.sort(F.stable), expected, atol=1e-9)
+
+
+# --------------------------------------------------------------------------- beliefs
+
+
+def test_belief_full_then_finite_and_hull():
+    F = push_function(PARTS["rectangle"])
+    b = Belief.full(F.period)
+    assert b.is_full and b.interval_hull() == (0.0, F.period) and not b.is_oriented()
+    b1 = b.push(F, 0.0)
+    np.testing.assert_allclose(b1.orientations, np.sort(np.mod(np.pi - F.stable, TWO_PI)), atol=1e-12)
+    assert np.all(np.diff(b1.orientations) > 0)
+    start, width = b1.interval_hull()
+    assert width == pytest.approx(np.pi / 2)  # two classes mod pi, a quarter turn apart
+    assert b1.mask(72).sum() == 4
+
+
+@given(polygons(), st.floats(0, TWO_PI), st.floats(0, TWO_PI))
+def test_belief_contains_true_orientation(v, theta, alpha):
+    F = push_function(v)
+    b = Belief.full(F.period).push(F, alpha)
+    t = F.apply(theta, alpha)
+    assume(np.abs(np.mod(alpha + np.pi - theta - F.unstable + np.pi, TWO_PI) - np.pi).min() > 1e-9)
+    d = np.abs(np.mod(b.orientations - t + np.pi, TWO_PI) - np.pi)
+    assert d.min() < ORIENTATION_TOL
+
+
+# --------------------------------------------------------------------------- bad input
+
+
+@pytest.mark.parametrize(
+    "vertices, match",
+    [
+        ([(0, 0), (1, 0)], "at least 3"),
+        ([(0, 0), (1, 1), (2, 2)], "zero area"),
+        ([(0, 0), (1, 0), (0, 1), (1, 1)], "self-intersects"),
+        ([(0, 0), (1, np.nan), (0, 1)], "NaN"),
+        ([(0, 0), (1, np.inf), (0, 1)], "NaN or infinite"),
+        ("abc", "vertices"),
+        ([[0, 0, 0], [1, 0, 0], [0, 1, 0]], "shape"),
+    ],
+)
+def test_bad_vertices(vertices, match):
+    with pytest.raises(ValueError, match=match):
+        push_function(vertices)
+
+
+def test_bad_com():
+    with pytest.raises(ValueError, match="com"):
+        push_function(PARTS["square"], com=(2.0, 0.0))
+    with pytest.raises(ValueError, match="com"):
+        push_function(PARTS["square"], com=(0.5, 0.0))  # on the hull boundary
+    with pytest.raises(ValueError, match="com"):
+        push_function(PARTS["square"], com=(np.nan, 0.0))
+
+
+def test_repeated_vertices_dropped_and_winding_free():
+    sq = PARTS["square"]
+    rep = np.vstack([sq[:1], sq[:1], sq[1:], sq[:1]])
+    a, b, c = push_function(sq), push_function(rep), push_function(sq[::-1])
+    np.testing.assert_allclose(a.stable, b.stable)
+    np.testing.assert_allclose(a.stable, c.stable)

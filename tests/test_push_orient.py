@@ -1,0 +1,179 @@
+"""PushOrient-v0: Gymnasium/SB3 conformance, determinism, pickling, rendering, bad input."""
+
+import pickle
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import envs  # noqa: F401
+from envs.orienting import push_function
+from envs.parts import PARTS
+
+VARIANTS = [
+    dict(),
+    dict(action_type="discrete"),
+    dict(mode="squeeze"),
+    dict(mode="squeeze", action_type="discrete"),
+    dict(part="random"),
+    dict(part="random", action_type="discrete", mode="squeeze"),
+    dict(part=[(0, 0), (2, 0), (2, 1), (1, 1), (1, 2), (0, 2)], com=(0.6, 0.6)),
+]
+
+
+@pytest.mark.parametrize("kwargs", VARIANTS)
+def test_checkers_pass_without_warnings(kwargs):
+    env = gym.make("PushOrient-v0", **kwargs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped)
+        sb3_check_env(env.unwrapped)
+
+
+def test_both_ids_work():
+    assert gym.make("envs:PushOrient-v0").spec.max_episode_steps == 20
+
+
+@pytest.mark.parametrize("kwargs", VARIANTS)
+def test_seeded_rollouts_identical(kwargs):
+    def rollout():
+        env = gym.make("PushOrient-v0", **kwargs)
+        env.action_space.seed(3)
+        obs, info = env.reset(seed=11)
+        out = [obs, info["orientation"]]
+        for _ in range(6):
+            obs, r, term, trunc, info = env.step(env.action_space.sample())
+            out += [obs, r, info["orientation"]]
+            if term or trunc:
+                obs, info = env.reset()
+                out.append(obs)
+        return out
+
+    a, b = rollout(), rollout()
+    for x, y in zip(a, b):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_types_and_observation_layout():
+    env = gym.make("PushOrient-v0", part="square", action_type="discrete", n_bins=36)
+    obs, info = env.reset(seed=0)
+    assert obs.dtype == np.float32 and obs.shape == (72,)
+    assert np.all(obs[:36] == 1.0)  # the whole circle is possible
+    assert info["belief"] is None and info["pushes"] == 0 and info["optimal_pushes"] == 1
+    r = push_function(PARTS["square"]).potential(2 * np.pi * np.arange(36) / 36)
+    np.testing.assert_allclose(obs[36:], r / r.max(), rtol=1e-6)
+    obs, rew, term, trunc, info = env.step(0)
+    assert type(rew) is float and rew == -1.0
+    assert type(term) is bool and term and info["is_success"]
+    assert obs[:36].sum() == 4  # four edges, a quarter turn apart: one orientation mod pi/2
+    assert 0 <= info["orientation"] < 2 * np.pi
+
+
+def test_true_orientation_in_belief_and_follows_formula():
+    env = gym.make("PushOrient-v0", part="pentagon")
+    obs, info = env.reset(seed=5, options={"orientation": 1.0})
+    F = push_function(PARTS["pentagon"])
+    theta = 1.0
+    for a in [0.3, -0.8, 0.5]:
+        obs, r, term, trunc, info = env.step(np.array([a], dtype=np.float32))
+        alpha = np.pi * float(np.float32(a))
+        theta = float(np.mod(alpha + np.pi - F(alpha + np.pi - theta), 2 * np.pi))
+        assert info["orientation"] == pytest.approx(theta, abs=1e-9)
+        d = np.abs(np.mod(info["belief"] - theta + np.pi, 2 * np.pi) - np.pi)
+        assert d.min() < 1e-9
+
+
+def test_random_parts_change_each_reset_and_options_part():
+    env = gym.make("PushOrient-v0", part="random")
+    env.reset(seed=0)
+    p1 = env.unwrapped.part.copy()
+    env.reset()
+    assert not np.array_equal(p1, env.unwrapped.part)
+    assert 3 <= len(env.unwrapped.part) <= 10
+    env.reset(options={"part": "square"})
+    np.testing.assert_allclose(env.unwrapped.part, PARTS["square"])
+
+
+def test_pickle_round_trip():
+    env = gym.make("PushOrient-v0", part="random", render_mode="rgb_array")
+    env.reset(seed=2)
+    env.step(env.action_space.sample())
+    env.render()
+    env2 = pickle.loads(pickle.dumps(env))
+    a = env.unwrapped
+    b = env2.unwrapped
+    assert a.orientation == b.orientation
+    np.testing.assert_array_equal(a.belief.orientations, b.belief.orientations)
+    x = env.step(np.array([0.25], dtype=np.float32))
+    y = env2.step(np.array([0.25], dtype=np.float32))
+    np.testing.assert_array_equal(x[0], y[0])
+    assert x[4]["orientation"] == y[4]["orientation"]
+
+
+def test_rgb_array_render_shows_part():
+    env = gym.make("PushOrient-v0", part="L", render_mode="rgb_array")
+    env.reset(seed=0)
+    env.step(np.array([0.1], dtype=np.float32))
+    img = env.render()
+    assert img.dtype == np.uint8 and img.ndim == 3 and img.shape[2] == 3
+    part_pixels = np.all(img == np.array([90, 110, 160], dtype=np.uint8), axis=-1)
+    assert part_pixels.sum() > 1000
+    env.close()
+    env.close()
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(part="blob"), "part"),
+        (dict(part=[(0, 0), (1, 0)]), "part"),
+        (dict(part=[(0, 0), (1, 0), (0, 1), (1, 1)]), "self-intersects"),
+        (dict(part=[(0, 0), (1, 1), (2, 2)]), "zero area"),
+        (dict(part=[(0, 0), (np.nan, 1), (1, 0)]), "NaN"),
+        (dict(part="square", com=(3, 3)), "com"),
+        (dict(mode="poke"), "mode"),
+        (dict(action_type="fuzzy"), "action_type"),
+        (dict(n_bins=0), "n_bins"),
+        (dict(physics="bullet"), "physics"),
+    ],
+)
+def test_bad_constructor_input(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        gym.make("PushOrient-v0", **kwargs)
+
+
+@pytest.mark.parametrize(
+    "kwargs, action",
+    [
+        (dict(), np.array([1.5], dtype=np.float32)),
+        (dict(), np.array([np.nan], dtype=np.float32)),
+        (dict(), np.array([0.1, 0.2], dtype=np.float32)),
+        (dict(action_type="discrete"), 72),
+        (dict(action_type="discrete"), -1),
+        (dict(action_type="discrete"), 2.5),
+    ],
+)
+def test_bad_actions(kwargs, action):
+    env = gym.make("PushOrient-v0", **kwargs)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.step(action)
+
+
+@pytest.mark.parametrize(
+    "options, match",
+    [
+        ({"orientation": "north"}, "orientation"),
+        ({"orientation": np.inf}, "orientation"),
+        ({"part": "nope"}, "part"),
+        ({"colour": 1}, "unknown keys"),
+        ([1, 2], "options"),
+    ],
+)
+def test_bad_reset_options(options, match):
+    env = gym.make("PushOrient-v0")
+    with pytest.raises(ValueError, match=match):
+        env.reset(seed=0, options=options)
