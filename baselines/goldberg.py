@@ -111,7 +111,7 @@ def plan_for(F: TransferFunction) -> Plan:
     """``plan`` for an already built push (squeeze) function."""
     widths = goldberg_widths(F)
     n = len(widths)
-    belief = Belief.full(F.period).push(F, 0.0)
+    belief = Belief.full(F).push(F, 0.0)
     angles, slacks, beliefs = [0.0], [[(0.0, TWO_PI)]], [belief]
     for i in range(2, n + 1):
         # push i maps a hull narrower than Theta_{n-i+1} to one narrower than Theta_{n-i}
@@ -170,7 +170,7 @@ def grid_plan(F: TransferFunction, n_angles: int, max_pushes: int = 20) -> GridP
     widths = goldberg_widths(F)
     n = len(widths)
     grid = TWO_PI * np.arange(n_angles) / n_angles
-    belief = Belief.full(F.period).push(F, 0.0)
+    belief = Belief.full(F).push(F, 0.0)
     actions = [0]
     for i in range(2, n + 1):
         tau = widths[n - i - 1] if n - i >= 1 else 0.0
@@ -210,7 +210,7 @@ def _bfs(F: TransferFunction, grid: np.ndarray, max_pushes: int) -> list[int]:
         i = min(range(len(c)), key=rots.__getitem__)
         return rots[i], round(float(np.mod(c[i], step)), 6) % round(step, 6)
 
-    start = Belief.full(F.period).push(F, 0.0)
+    start = Belief.full(F).push(F, 0.0)
     if start.is_oriented():
         return [0]
     frontier = deque([(start, [0])])

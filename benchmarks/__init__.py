@@ -1,0 +1,1 @@
+"""Speed benchmarks: each module prints ratios against a reference measured in the same run."""

@@ -33,6 +33,8 @@ so a regular polygon keeps its symmetry.
 
 from __future__ import annotations
 
+import bisect
+import math
 from dataclasses import dataclass
 from typing import Callable, Sequence
 
@@ -63,6 +65,11 @@ __all__ = [
     "wrap_angle",
     "goldberg_widths",
 ]
+
+
+def _wrap_scalar(a: float) -> float:
+    out = a % TWO_PI
+    return 0.0 if out >= TWO_PI else out
 
 
 def wrap_angle(a):
@@ -259,6 +266,54 @@ class TransferFunction:
     _u: np.ndarray
     _s: np.ndarray
 
+    def __post_init__(self):
+        # Plain-Python copies for scalar evaluation and for beliefs: for the handful of
+        # extrema of a part, bisect on lists is several times faster than numpy calls
+        # (benchmarks/bench_push_orient.py), and env.step is the RL hot path.
+        M = len(self.stable)
+        u0 = float(self.unstable[0])
+        # step i over the full turn is [unstable[i], unstable[i+1]); its stable point is
+        # stable[(i + c) % M], c = 1 when the first stable point precedes the first unstable
+        c = 1 if self.stable[0] < self.unstable[0] else 0
+        object.__setattr__(self, "_ulist", [float(x) for x in self._u])
+        object.__setattr__(self, "_slist", [float(x) for x in self._s])
+        object.__setattr__(self, "_ufull", [float(x) for x in self.unstable] + [u0 + TWO_PI])
+        object.__setattr__(self, "_sfull", [float(x) for x in self.stable])
+        object.__setattr__(self, "_step_offset", c)
+        # steps lifted over three periods, for Goldberg's window search
+        shifts = np.repeat(np.arange(3) * self.period, len(self._s))
+        object.__setattr__(self, "_U3", np.append(np.tile(self._u[:-1], 3) + shifts, self._u[0] + 3 * self.period))
+        object.__setattr__(self, "_S3", np.tile(self._s, 3) + shifts)
+        # Are distinct stable classes always more than ORIENTATION_TOL apart (modulo T)? Then
+        # "one orientation" is decided exactly by class indices, without the tolerance test.
+        n = len(self._s)
+        gaps = np.diff(np.append(self._s, self._s[0] + self.period)) if n > 1 else np.array([np.inf])
+        object.__setattr__(self, "_classes_separated", bool(gaps.min() > 2 * ORIENTATION_TOL))
+
+    @property
+    def n_per_period(self) -> int:
+        """Stable orientations per symmetry period."""
+        return len(self._s)
+
+    def scalar(self, phi: float) -> float:
+        """``F(phi)`` for one float (same values as ``__call__``)."""
+        T = self.period
+        u = self._ulist
+        q = math.floor((phi - u[0]) / T)
+        p = phi - q * T
+        k = bisect.bisect_right(u, p) - 1
+        k = 0 if k < 0 else (len(self._slist) - 1 if k >= len(self._slist) else k)
+        return self._slist[k] + q * T
+
+    def step_index(self, phi: float) -> int:
+        """Index into ``stable`` of the orientation the contact normal ``phi`` goes to."""
+        uf = self._ufull
+        p = (phi - uf[0]) % TWO_PI + uf[0]
+        i = bisect.bisect_right(uf, p) - 1
+        M = len(self._sfull)
+        i = 0 if i < 0 else (M - 1 if i >= M else i)
+        return (i + self._step_offset) % M
+
     def __call__(self, phi):
         phi = np.asarray(phi, dtype=float)
         T = self.period
@@ -288,6 +343,9 @@ class TransferFunction:
 
         ``theta' = alpha + pi - F(alpha + pi - theta)``, in ``[0, 2*pi)``.
         """
+        if isinstance(theta, float) and isinstance(alpha, float):
+            out = (alpha + math.pi - self.scalar(alpha + math.pi - theta)) % TWO_PI
+            return 0.0 if out >= TWO_PI else out
         return wrap_angle(alpha + np.pi - self(alpha + np.pi - np.asarray(theta, dtype=float)))
 
 
@@ -378,23 +436,9 @@ def predict_orientation(transfer: TransferFunction, theta, alpha):
 # so a plan never depends on floating-point luck.
 _STRICT = 1e-9
 
-_LIFT_CACHE: dict[int, tuple] = {}
-
-
-def _lifted(F: TransferFunction, periods: int = 3):
-    """Unstable points ``U`` and stable points ``S`` lifted over several periods."""
-    cached = _LIFT_CACHE.get(id(F))
-    if cached is not None and cached[0] is F:
-        return cached[1]
-    T = F.period
-    n = len(F._s)
-    shifts = np.repeat(np.arange(periods) * T, n)
-    U = np.append(np.tile(F._u[:-1], periods) + shifts, F._u[0] + periods * T)
-    S = np.tile(F._s, periods) + shifts
-    if len(_LIFT_CACHE) > 64:
-        _LIFT_CACHE.clear()
-    _LIFT_CACHE[id(F)] = (F, (U, S, n))
-    return U, S, n
+def _lifted(F: TransferFunction):
+    """Unstable points ``U`` and stable points ``S`` lifted over three periods."""
+    return F._U3, F._S3, len(F._s)
 
 
 def _windows(F: TransferFunction, tau: float):
@@ -435,68 +479,87 @@ def goldberg_widths(F: TransferFunction) -> np.ndarray:
 # --------------------------------------------------------------------------- beliefs
 
 
-def _dedupe_mod(points: np.ndarray, period: float, tol: float) -> np.ndarray:
-    """Sorted points in [0, 2*pi), merging points closer than tol (circularly)."""
-    p = np.sort(wrap_angle(points))
-    if len(p) <= 1:
-        return p
-    keep = np.empty(len(p), dtype=bool)
-    keep[0] = True
-    np.greater(p[1:] - p[:-1], tol, out=keep[1:])
-    p = p[keep]
-    if len(p) > 1 and (p[0] + TWO_PI - p[-1]) <= tol:
-        p = p[:-1]
-    return p
-
-
 @dataclass(frozen=True)
 class Belief:
     """The possibilistic belief: the set of world orientations still possible.
 
-    ``orientations is None`` means the whole circle (before the first push); afterwards it is a
-    finite sorted array in ``[0, 2*pi)``. ``period`` is the part's symmetry period: success is
-    every possible orientation equal modulo ``period`` within ``ORIENTATION_TOL``.
+    Before the first push it is the whole circle (``is_full``); afterwards it is finite. A push
+    along ``alpha`` leaves the part on one of its stable edges, at world orientation
+    ``alpha + pi - s_j`` for a stable orientation ``s_j`` of the transfer function, so the
+    belief is stored exactly as the last push direction ``alpha`` and the indices ``j`` into
+    ``transfer.stable``: no rounding accumulates over a plan. ``orientations`` is the sorted
+    array in ``[0, 2*pi)``. Success: every possible orientation equal modulo the period within
+    ``ORIENTATION_TOL``.
     """
 
-    orientations: np.ndarray | None
-    period: float
+    transfer: TransferFunction
+    alpha: float = 0.0
+    indices: tuple | None = None
 
     @classmethod
-    def full(cls, period: float) -> "Belief":
-        return cls(None, float(period))
+    def full(cls, transfer: TransferFunction) -> "Belief":
+        """The whole circle: nothing is known yet."""
+        return cls(transfer, 0.0, None)
+
+    @property
+    def period(self) -> float:
+        return self.transfer.period
 
     @property
     def is_full(self) -> bool:
-        return self.orientations is None
+        return self.indices is None
+
+    @property
+    def orientations(self) -> np.ndarray | None:
+        """Sorted possible world orientations in ``[0, 2*pi)``, or None for the whole circle."""
+        if self.indices is None:
+            return None
+        a = self.alpha + math.pi
+        s = self.transfer._sfull
+        return np.array(sorted(_wrap_scalar(a - s[j]) for j in self.indices))
 
     def push(self, transfer: TransferFunction, alpha: float) -> "Belief":
         """The belief after a push (squeeze) along world direction ``alpha``."""
-        if self.orientations is None:
+        if transfer is not self.transfer and not np.array_equal(transfer.stable, self.transfer.stable):
+            raise ValueError("transfer must be the function this belief was made with")
+        alpha = float(alpha)
+        F = self.transfer
+        if self.indices is None:
             # every contact normal occurs, so every stable orientation is possible
-            new = wrap_angle(alpha + np.pi - transfer.stable)
-        else:
-            new = transfer.apply(self.orientations, alpha)
-        return Belief(_dedupe_mod(np.asarray(new, dtype=float), self.period, 1e-12), self.period)
+            return Belief(F, alpha, tuple(range(len(F._sfull))))
+        # theta_j = alpha0 + pi - s_j, so the contact normal is alpha + pi - theta_j
+        d = alpha - self.alpha
+        s = F._sfull
+        new = sorted({F.step_index(d + s[j]) for j in self.indices})
+        return Belief(F, alpha, tuple(new))
+
+    def _class_values(self) -> list:
+        """Sorted orientations modulo the period, one per stable class, before merging."""
+        n = self.transfer.n_per_period
+        T = self.period
+        a = self.alpha + math.pi
+        s = self.transfer._sfull
+        return sorted(((a - s[j]) % T) for j in {j % n for j in self.indices})
 
     def classes(self) -> np.ndarray:
-        """Distinct orientations modulo ``period``, sorted in ``[0, period)``."""
-        if self.orientations is None:
+        """Distinct orientations modulo the period, sorted in ``[0, period)``."""
+        if self.indices is None:
             raise ValueError("the whole circle has no finite set of classes")
-        p = np.sort(np.mod(self.orientations, self.period))
-        if len(p) <= 1:
-            return p
-        keep = np.empty(len(p), dtype=bool)
-        keep[0] = True
-        np.greater(p[1:] - p[:-1], ORIENTATION_TOL, out=keep[1:])
-        p = p[keep]
-        if len(p) > 1 and p[0] + self.period - p[-1] <= ORIENTATION_TOL:
-            p = p[:-1]
-        return p
+        p = self._class_values()
+        T = self.period
+        # orientations closer than the tolerance are one orientation
+        out = [p[0]]
+        for x in p[1:]:
+            if x - out[-1] > ORIENTATION_TOL:
+                out.append(x)
+        if len(out) > 1 and out[0] + T - out[-1] <= ORIENTATION_TOL:
+            out.pop()
+        return np.array(out)
 
     def interval_hull(self) -> tuple[float, float]:
         """Goldberg's conservative ``p(Theta)``: the shortest arc ``(start, width)`` holding every
         possible orientation, modulo the period. The whole circle gives ``(0, period)``."""
-        if self.orientations is None:
+        if self.indices is None:
             return 0.0, self.period
         c = self.classes()
         if len(c) == 1:
@@ -509,14 +572,34 @@ class Belief:
         return float(start), float(self.period - gaps[i])
 
     def is_oriented(self) -> bool:
-        """Every possible orientation is the same modulo the period."""
-        return self.orientations is not None and len(self.classes()) == 1
+        """Every possible orientation is the same modulo the period (within the tolerance)."""
+        if self.indices is None:
+            return False
+        n = self.transfer.n_per_period
+        first = self.indices[0] % n
+        if all(j % n == first for j in self.indices):
+            return True
+        if self.transfer._classes_separated:
+            return False
+        # distinct classes can still be one orientation within the tolerance: then the gaps
+        # between them leave a single gap of nearly a whole period
+        p = self._class_values()
+        return p[-1] - p[0] <= ORIENTATION_TOL or any(
+            b - a >= self.period - ORIENTATION_TOL for a, b in zip(p, p[1:] + [p[0] + self.period])
+        )
 
-    def mask(self, n_bins: int) -> np.ndarray:
-        """An ``n_bins`` mask of world orientations: bin b covers ``[2*pi*b/n, 2*pi*(b+1)/n)``."""
-        if self.orientations is None:
-            return np.ones(n_bins, dtype=np.float32)
-        m = np.zeros(n_bins, dtype=np.float32)
-        idx = np.floor(self.orientations / TWO_PI * n_bins).astype(int) % n_bins
-        m[idx] = 1.0
+    def mask(self, n_bins: int, out: np.ndarray | None = None) -> np.ndarray:
+        """An ``n_bins`` mask of world orientations: bin b covers ``[2*pi*b/n, 2*pi*(b+1)/n)``.
+
+        Written into ``out[:n_bins]`` when given (the env's observation buffer)."""
+        m = np.zeros(n_bins, dtype=np.float32) if out is None else out
+        if self.indices is None:
+            m[:n_bins] = 1.0
+            return m
+        m[:n_bins] = 0.0
+        s = self.transfer._sfull
+        scale = n_bins / TWO_PI
+        a = self.alpha + math.pi
+        for j in self.indices:
+            m[int(((a - s[j]) % TWO_PI) * scale) % n_bins] = 1.0
         return m

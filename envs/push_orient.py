@@ -219,7 +219,7 @@ class PushOrientEnv(gym.Env):
             self.orientation = float(wrap_angle(theta0))
         else:
             self.orientation = float(self.np_random.uniform(0.0, TWO_PI))
-        self.belief = Belief.full(self.transfer.period)
+        self.belief = Belief.full(self.transfer)
         self.pushes = 0
         self.last_alpha = None
         self._last_outcome = None
@@ -248,7 +248,7 @@ class PushOrientEnv(gym.Env):
         if self.belief is None:
             raise RuntimeError("call reset() before step()")
         alpha = self._alpha(action)
-        predicted = float(self.transfer.apply(self.orientation, alpha))
+        predicted = self.transfer.apply(self.orientation, alpha)
         extra = {}
         if self._simulator is not None:
             outcome = self._simulator.push(self.orientation, alpha)
@@ -264,7 +264,7 @@ class PushOrientEnv(gym.Env):
         self.pushes += 1
         self.last_alpha = alpha
         terminated = bool(self.belief.is_oriented())
-        info = self._info()
+        info = self._info(terminated)
         info["alpha"] = alpha
         info.update(extra)
         if self.render_mode == "human":
@@ -272,16 +272,18 @@ class PushOrientEnv(gym.Env):
         return self._obs(), -1.0, terminated, False, info
 
     def _obs(self) -> np.ndarray:
-        return np.concatenate([self.belief.mask(self.n_bins), self._potential_obs]).astype(np.float32)
+        obs = np.empty(2 * self.n_bins, dtype=np.float32)
+        obs[self.n_bins:] = self._potential_obs
+        self.belief.mask(self.n_bins, out=obs)
+        return obs
 
-    def _info(self) -> dict:
-        b = self.belief.orientations
+    def _info(self, success: bool = False) -> dict:
         return {
             "orientation": float(self.orientation),
-            "belief": None if b is None else b.copy(),
+            "belief": self.belief.orientations,
             "period": float(self.transfer.period),
             "pushes": int(self.pushes),
-            "is_success": bool(self.belief.is_oriented()),
+            "is_success": bool(success),
             "optimal_pushes": int(self.optimal_pushes),
         }
 

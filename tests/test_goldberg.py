@@ -67,8 +67,10 @@ def test_no_grid_plan_is_shorter(v):
     """Goldberg's theorem on the exact belief: a breadth-first search over 72 push
     directions never finds a shorter plan."""
     F = push_function(v)
-    best = _bfs(F, TWO_PI * np.arange(72) / 72, max_pushes=len(plan(v)))
-    assert len(best) >= len(plan(v))
+    n = len(plan(v))
+    if n > 1:
+        with pytest.raises(RuntimeError, match="no plan"):
+            _bfs(F, TWO_PI * np.arange(72) / 72, max_pushes=n - 1)
 
 
 def test_slack_realises_each_step():
@@ -91,7 +93,7 @@ def test_grid_plan_bfs_fallback_reports_itself():
     b = None
     from envs.orienting import Belief
 
-    b = Belief.full(F.period)
+    b = Belief.full(F)
     for a in g.angles:
         b = b.push(F, a)
     assert b.is_oriented()

@@ -178,7 +178,7 @@ def test_stable_points_are_edge_normals_with_foot_inside(v):
 
 def test_belief_full_then_finite_and_hull():
     F = push_function(PARTS["rectangle"])
-    b = Belief.full(F.period)
+    b = Belief.full(F)
     assert b.is_full and b.interval_hull() == (0.0, F.period) and not b.is_oriented()
     b1 = b.push(F, 0.0)
     np.testing.assert_allclose(b1.orientations, np.sort(np.mod(np.pi - F.stable, TWO_PI)), atol=1e-12)
@@ -191,7 +191,7 @@ def test_belief_full_then_finite_and_hull():
 @given(polygons(), st.floats(0, TWO_PI), st.floats(0, TWO_PI))
 def test_belief_contains_true_orientation(v, theta, alpha):
     F = push_function(v)
-    b = Belief.full(F.period).push(F, alpha)
+    b = Belief.full(F).push(F, alpha)
     t = F.apply(theta, alpha)
     assume(np.abs(np.mod(alpha + np.pi - theta - F.unstable + np.pi, TWO_PI) - np.pi).min() > 1e-9)
     d = np.abs(np.mod(b.orientations - t + np.pi, TWO_PI) - np.pi)
