@@ -516,7 +516,10 @@ class Belief:
             return None
         a = self.alpha + math.pi
         s = self.transfer._sfull
-        return np.array(sorted(_wrap_scalar(a - s[j]) for j in self.indices))
+        out = sorted([(a - s[j]) % TWO_PI for j in self.indices])
+        if out[-1] >= TWO_PI:  # float % can round a tiny negative up to 2*pi
+            out = sorted(x if x < TWO_PI else 0.0 for x in out)
+        return np.array(out)
 
     def push(self, transfer: TransferFunction, alpha: float) -> "Belief":
         """The belief after a push (squeeze) along world direction ``alpha``."""
@@ -528,10 +531,17 @@ class Belief:
             # every contact normal occurs, so every stable orientation is possible
             return Belief(F, alpha, tuple(range(len(F._sfull))))
         # theta_j = alpha0 + pi - s_j, so the contact normal is alpha + pi - theta_j
-        d = alpha - self.alpha
-        s = F._sfull
-        new = sorted({F.step_index(d + s[j]) for j in self.indices})
-        return Belief(F, alpha, tuple(new))
+        # contact normal of orientation j: d + s_j; its step, as in TransferFunction.step_index
+        # (inlined: this is env.step's hot loop)
+        uf, s, M, c = F._ufull, F._sfull, len(F._sfull), F._step_offset
+        u0 = uf[0]
+        base = alpha - self.alpha - u0
+        right = bisect.bisect_right
+        new = set()
+        for j in self.indices:
+            i = right(uf, (base + s[j]) % TWO_PI + u0) - 1
+            new.add((min(max(i, 0), M - 1) + c) % M)
+        return Belief(F, alpha, tuple(sorted(new)))
 
     def _class_values(self) -> list:
         """Sorted orientations modulo the period, one per stable class, before merging."""
