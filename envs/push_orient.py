@@ -14,7 +14,11 @@ parallel jaws along ``alpha`` and the squeeze function (from the diameter functi
 The oracle is Goldberg's planner (``baselines.goldberg``), which finds the shortest plan.
 
 With ``physics="pymunk"`` each push is simulated (``envs.push_physics``): the true orientation
-follows the physics while the belief stays analytic (what the agent can know).
+follows the physics while the belief stays analytic (what the agent can know), and
+``info["physics_agrees"]`` says whether physics matched the push function within 1 degree.
+Square pushes agree on 99.6% of random pushes (``benchmarks/bench_push_physics.py``);
+simulated squeezes are approximate (about 85%: the jaws can stall a few degrees short of
+flush near a width minimum).
 
 ## Action Space
 
@@ -331,7 +335,11 @@ class PushOrientEnv(gym.Env):
         if self.belief is not None and self.belief.orientations is not None:
             for th in self.belief.orientations:
                 pygame.draw.polygon(surf, (200, 210, 235), to_px(posed(th)), width=1)
-        pygame.draw.polygon(surf, (90, 110, 160), to_px(posed(self.orientation)))
+        if self._simulator is not None and self._last_outcome is not None:
+            # physics mode: the pymunk bodies (convex pieces) where the simulation left them
+            self._simulator.draw(surf, self._last_outcome, scale=scale, part_color=(90, 110, 160))
+        else:
+            pygame.draw.polygon(surf, (90, 110, 160), to_px(posed(self.orientation)))
         pygame.draw.polygon(surf, (30, 40, 70), to_px(posed(self.orientation)), width=2)
         pygame.draw.circle(surf, (220, 60, 40), to_px([[0.0, 0.0]])[0], 3)
         if self.last_alpha is not None:
@@ -356,6 +364,26 @@ class PushOrientEnv(gym.Env):
         except Exception:  # pragma: no cover - a pygame build without fonts still renders
             pass
         return surf
+
+    def push_frames_rgb(self, size: int = 300) -> list:
+        """RGB frames (uint8 H x W x 3) of the last simulated push, for GIFs.
+
+        Needs ``physics="pymunk"`` and ``physics_kwargs={"record_frames": True}``."""
+        if self._simulator is None or self._last_outcome is None or not self._last_outcome.frames:
+            raise ValueError("push_frames_rgb needs physics='pymunk', physics_kwargs={'record_frames': True} and a push")
+        import os
+
+        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
+        import pygame
+
+        frames = []
+        first = self._last_outcome.frames[0]["part"]
+        for fr in self._last_outcome.frames:
+            surf = pygame.Surface((size, size))
+            surf.fill((250, 250, 245))
+            self._simulator.draw(surf, fr, origin=first[:2], part_color=(90, 110, 160), pusher_color=(40, 140, 60))
+            frames.append(np.transpose(np.array(pygame.surfarray.pixels3d(surf)), (1, 0, 2)).copy())
+        return frames
 
     def close(self):
         if self._window is not None:

@@ -177,3 +177,41 @@ def test_bad_reset_options(options, match):
     env = gym.make("PushOrient-v0")
     with pytest.raises(ValueError, match=match):
         env.reset(seed=0, options=options)
+
+
+def test_physics_mode_follows_simulation_and_reports_agreement():
+    from baselines.goldberg import GoldbergPolicy
+
+    env = gym.make("PushOrient-v0", part="rectangle", physics="pymunk")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env.unwrapped)
+    pol = GoldbergPolicy(env)
+    agree = 0
+    for ep in range(5):
+        obs, info = env.reset(seed=ep)
+        pol.reset(obs, info)
+        done = False
+        while not done:
+            obs, r, term, trunc, info = env.step(pol.act(obs, info))
+            done = term or trunc
+            assert isinstance(info["settled"], bool) and isinstance(info["physics_agrees"], bool)
+            agree += info["physics_agrees"]
+        assert info["is_success"]
+        # the physical orientation is one of the analytic belief's orientations
+        if info["physics_agrees"]:
+            d = np.abs(np.mod(info["belief"] - info["orientation"] + np.pi, 2 * np.pi) - np.pi)
+            assert d.min() < np.radians(1.0)
+    assert agree >= 9  # 10 pushes
+
+
+def test_physics_push_frames_for_gifs():
+    env = gym.make("PushOrient-v0", part="L", physics="pymunk", physics_kwargs={"record_frames": True},
+                   render_mode="rgb_array")
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(np.array([0.3], dtype=np.float32))
+    frames = env.unwrapped.push_frames_rgb(size=120)
+    assert len(frames) == len(info["push_frames"]) > 3
+    assert frames[0].shape == (120, 120, 3) and frames[0].dtype == np.uint8
+    assert not np.array_equal(frames[0], frames[-1])  # the pusher moved
+    assert env.render().shape == (400, 400, 3)
