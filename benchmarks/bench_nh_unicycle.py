@@ -1,0 +1,89 @@
+"""Benchmark: NHUnicycle-v0 environment steps per second, against CartPole-v1 in the same run.
+
+Both environments come from ``gym.make`` (so both pay the same wrapper stack: TimeLimit,
+OrderEnforcing, PassiveEnvChecker) and are driven by uniformly random actions, resetting
+on episode end, which is what a rollout collector sees early in training. Rounds
+alternate between the two so that a load change on a shared machine affects both; the
+median over rounds is reported. The issue's goal: NHUnicycle-v0 with 32 rays at >= 0.5x
+CartPole-v1's steps/s.
+
+Run: ``python -m benchmarks.bench_nh_unicycle [--steps N] [--rounds R]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+
+import gymnasium as gym
+
+import envs  # noqa: F401  (registers NHUnicycle-v0)
+from envs.worlds import HAVE_NUMBA
+
+GOAL_RATIO = 0.5
+
+
+def run(env_id: str, steps: int, seed: int = 0, **kwargs) -> dict:
+    """Random-action rollout; returns steps/s overall, and the time split into steps and resets."""
+    env = gym.make(env_id, **kwargs)
+    env.reset(seed=seed)
+    env.action_space.seed(seed)
+    actions = [env.action_space.sample() for _ in range(steps)]
+    t_step = t_reset = 0.0
+    episodes = 0
+    clock = time.perf_counter
+    for a in actions:
+        t0 = clock()
+        _, _, term, trunc, _ = env.step(a)
+        t1 = clock()
+        t_step += t1 - t0
+        if term or trunc:
+            env.reset()
+            t_reset += clock() - t1
+            episodes += 1
+    env.close()
+    total = t_step + t_reset
+    return {"steps_per_s": steps / total, "step_us": 1e6 * t_step / steps,
+            "reset_ms": 1e3 * t_reset / max(episodes, 1), "steps_per_episode": steps / max(episodes, 1)}
+
+
+def main(argv: list[str] | None = None) -> dict:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--steps", type=int, default=5000, help="steps per round and environment")
+    ap.add_argument("--rounds", type=int, default=5)
+    args = ap.parse_args(argv)
+
+    configs = {
+        "NHUnicycle-v0 maze, discrete": dict(world="maze"),
+        "NHUnicycle-v0 forest, continuous": dict(world="forest", action_type="continuous"),
+        "NHUnicycle-v0 random world, discrete": dict(world="random"),
+    }
+    results: dict[str, list[dict]] = {"CartPole-v1": [], **{k: [] for k in configs}}
+    for r in range(args.rounds):
+        results["CartPole-v1"].append(run("CartPole-v1", args.steps, seed=r))
+        for name, kw in configs.items():
+            results[name].append(run("NHUnicycle-v0", args.steps, seed=r, n_rays=32, **kw))
+
+    def med(name, key):
+        return statistics.median(x[key] for x in results[name])
+
+    cart = med("CartPole-v1", "steps_per_s")
+    print(f"{'environment':40s} {'steps/s':>10s} {'ratio':>7s} {'step us':>8s} {'reset ms':>9s} {'steps/ep':>9s}")
+    summary = {}
+    for name in results:
+        sps = med(name, "steps_per_s")
+        summary[name] = sps / cart
+        print(f"{name:40s} {sps:10.0f} {sps / cart:7.3f} {med(name, 'step_us'):8.1f} "
+              f"{med(name, 'reset_ms'):9.2f} {med(name, 'steps_per_episode'):9.1f}")
+    ratio = summary["NHUnicycle-v0 maze, discrete"]
+    step_ratio = med("CartPole-v1", "step_us") / med("NHUnicycle-v0 maze, discrete", "step_us")
+    print(f"\nNHUnicycle-v0 (maze, 32 rays) / CartPole-v1 steps/s = {ratio:.3f} with resets, "
+          f"{step_ratio:.3f} for step() alone (goal >= {GOAL_RATIO}: {'met' if ratio >= GOAL_RATIO else 'NOT met'}); "
+          f"median of {args.rounds} alternating rounds of {args.steps} steps; compiled kernels: {HAVE_NUMBA}")
+    summary["step_only"] = step_ratio
+    return summary
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,123 @@
+"""Worlds: validation, convex decomposition, named layouts, serialisation, grid queries."""
+
+import pickle
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings, strategies as st
+from shapely.geometry import Polygon
+
+from envs.cspace import is_convex
+from envs.worlds import (WORLDS, World, clearance, connected, convex_decomposition, free_mask,
+                         make_world, validate_polygon)
+
+
+def signed_area(v):
+    x, y = v[:, 0], v[:, 1]
+    return 0.5 * np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y)
+
+
+@pytest.mark.parametrize("bad, match", [
+    ([(0, 0), (1, 1), (1, 0), (0, 1)], "not simple"),          # bow tie
+    ([(0, 0), (1, 1), (2, 2)], "degenerate"),                    # collinear
+    ([(0, 0), (1, 0)], "at least 3"),
+    ([(0, 0), (1, np.nan), (1, 1)], "finite"),
+    ([[0, 0, 0], [1, 0, 0], [1, 1, 0]], "shape"),
+])
+def test_bad_obstacles_name_the_argument(bad, match):
+    with pytest.raises(ValueError, match=rf"obstacles\[0\].*{match}"):
+        World((0, 0, 5, 5), [bad])
+
+
+@pytest.mark.parametrize("bounds", [(0, 0, 0, 1), (0, 0, 1), (0, 0, np.inf, 1), (2, 0, 1, 1), "abcd"])
+def test_bad_bounds(bounds):
+    with pytest.raises(ValueError, match="bounds"):
+        World(bounds, [])
+
+
+def test_polygons_are_made_ccw_and_closing_vertex_dropped():
+    cw = [(0, 0), (0, 1), (1, 1), (1, 0), (0, 0)]
+    v = validate_polygon(cw)
+    assert len(v) == 4 and signed_area(v) == pytest.approx(1.0)
+
+
+@st.composite
+def star_polygons(draw):
+    k = draw(st.integers(5, 12))
+    radii = draw(st.lists(st.floats(0.3, 2.0), min_size=k, max_size=k))
+    jitter = draw(st.lists(st.floats(-0.2, 0.2), min_size=k, max_size=k))
+    a = 2 * np.pi * (np.arange(k) + np.array(jitter)) / k
+    return np.stack([np.array(radii) * np.cos(a), np.array(radii) * np.sin(a)], axis=1)
+
+
+@settings(max_examples=40, deadline=None)
+@given(star_polygons())
+def test_convex_decomposition_covers_polygon_exactly(v):
+    v = validate_polygon(v)
+    pieces = convex_decomposition(v)
+    poly = Polygon(v)
+    assert all(is_convex(p) for p in pieces)
+    assert sum(Polygon(p).area for p in pieces) == pytest.approx(poly.area, rel=1e-9)  # no overlaps
+    assert shapely.union_all([Polygon(p) for p in pieces]).symmetric_difference(poly).area < 1e-9 * poly.area
+
+
+def test_convex_polygon_is_its_own_piece_and_u_shape_is_split_few():
+    sq = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
+    assert len(convex_decomposition(sq)) == 1
+    u = make_world("bugtrap").obstacles[0]
+    assert 2 <= len(convex_decomposition(u)) <= 4
+
+
+@pytest.mark.parametrize("name", sorted(WORLDS))
+def test_named_worlds_build_and_round_trip(name):
+    w = make_world(name, np.random.default_rng(1))
+    assert w.bounds == (0.0, 0.0, 10.0, 10.0) and w.width == w.height == 10.0
+    assert World.from_dict(w.to_dict()) == w
+    assert pickle.loads(pickle.dumps(w)) == w
+    # lidar edges: 4 walls + every obstacle edge
+    assert len(w.edges) == 4 + sum(len(o) for o in w.obstacles)
+    # every named world has one free region for the default robot's circumscribed disk
+    from scipy import ndimage
+    _, _, m = free_mask(w, 0.25, 0.1)
+    assert ndimage.label(m)[1] == 1
+
+
+def test_named_layouts_are_fixed_and_random_follows_the_seed():
+    assert make_world("maze") == make_world("maze", np.random.default_rng(5))
+    assert len(make_world("forest").obstacles) >= 15
+    a = make_world("random", np.random.default_rng(3))
+    b = make_world("random", np.random.default_rng(3))
+    c = make_world("random", np.random.default_rng(4))
+    assert a == b and a != c
+
+
+def test_make_world_errors():
+    with pytest.raises(ValueError, match="unknown world name"):
+        make_world("nope")
+    with pytest.raises(ValueError, match="world"):
+        make_world(3)
+    with pytest.raises(ValueError, match="unknown world dict keys"):
+        make_world({"bounds": (0, 0, 1, 1), "obstacle": []})
+
+
+def test_clearance_known_answers():
+    w = World((0, 0, 10, 4), [[(4, 1), (6, 1), (6, 3), (4, 3)]])
+    pts = np.array([[1, 2], [3, 2], [5, 2], [7, 0.5], [8, 3.5], [20, 2], [3, 0.5]])
+    # walls and the square: distance to the nearest
+    expect = [1.0, 1.0, 0.0, 0.5, 0.5, 0.0, min(0.5, np.hypot(1, 0.5))]
+    np.testing.assert_allclose(clearance(w, pts), expect, atol=1e-12)
+
+
+def test_connected():
+    empty = make_world("empty")
+    assert connected(empty, 0.25, (1, 1), (9, 9))
+    wall = World((0, 0, 10, 10), [[(4.9, 0), (5.1, 0), (5.1, 10), (4.9, 10)]])
+    assert not connected(wall, 0.25, (1, 1), (9, 9))
+    assert connected(wall, 0.25, (1, 1), (1, 9))
+    gap = World((0, 0, 10, 10), [[(4.9, 0), (5.1, 0), (5.1, 9.0), (4.9, 9.0)]])  # 1 m gap at the top
+    assert connected(gap, 0.25, (1, 1), (9, 9))
+    assert not connected(gap, 0.6, (1, 1), (9, 9))  # the disk is wider than the gap
+    trap = make_world("bugtrap")
+    assert connected(trap, 0.25, (5, 5), (5, 1))  # out through the opening
+    assert not connected(trap, 0.25, (5, 3.3), (5, 1))  # a start inside the wall
