@@ -25,7 +25,8 @@ import numpy as np
 import shapely
 from shapely.geometry import MultiPoint
 
-from .worlds import World, convex_decomposition, validate_polygon
+from .geometry import convex_decomposition, convex_hull, validate_polygon
+from .worlds import World
 
 __all__ = [
     "convex_hull",
@@ -38,15 +39,6 @@ __all__ = [
     "bounds_cspace",
     "separation",
 ]
-
-
-def convex_hull(points: Any) -> np.ndarray:
-    """CCW (k, 2) vertices of the convex hull of a point set (no repeated closing vertex)."""
-    hull = MultiPoint(np.asarray(points, dtype=float).reshape(-1, 2)).convex_hull
-    if hull.geom_type != "Polygon":
-        raise ValueError("points: the convex hull is degenerate (points are collinear)")
-    hull = shapely.geometry.polygon.orient(hull, 1.0)
-    return _drop_repeats(np.asarray(hull.exterior.coords, dtype=float)[:-1])
 
 
 def _drop_repeats(v: np.ndarray) -> np.ndarray:

@@ -42,6 +42,8 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from envs.geometry import convex_hull, validate_polygon
+
 TWO_PI = 2.0 * np.pi
 #: Orientations equal within this (radians, modulo the period) are one orientation.
 ORIENTATION_TOL = 1e-6
@@ -89,60 +91,22 @@ def validate_part(vertices, com=None, name: str = "vertices"):
     zero area or all collinear, self-intersection, or a com not strictly inside the hull.
     Repeated consecutive vertices (and a closing repeat of the first) are dropped.
     """
-    try:
-        v = np.asarray(vertices, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name} must be a sequence of (x, y) pairs: {exc}") from None
-    if v.ndim != 2 or v.shape[1] != 2:
-        raise ValueError(f"{name} must have shape (n, 2), got {v.shape}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"{name} contains NaN or infinite coordinates")
-    if len(v) >= 2:
-        keep = np.any(v != np.roll(v, 1, axis=0), axis=1)
-        if len(v) > 1 and not keep.any():
-            keep[0] = True
-        v = v[keep]
-    if len(v) < 3:
-        raise ValueError(f"{name} needs at least 3 distinct vertices, got {len(v)}")
+    v = validate_polygon(vertices, name)
     poly = Polygon(v)
-    scale = float(np.max(np.ptp(v, axis=0)))
-    centred = v - v.mean(axis=0)
-    sv = np.linalg.svd(centred, compute_uv=False)
-    if scale == 0.0 or sv[1] <= 1e-12 * sv[0]:
-        raise ValueError(f"{name} has zero area: all vertices are collinear")
-    if not poly.is_valid:
-        raise ValueError(f"{name} is not a simple polygon (it self-intersects): {shapely.is_valid_reason(poly)}")
-    if not poly.area > 1e-12 * scale**2:
-        raise ValueError(f"{name} has zero area")
-    if not poly.exterior.is_ccw:
-        v = v[::-1].copy()
-        poly = Polygon(v)
     if com is None:
-        c = np.array(poly.centroid.coords[0], dtype=float)
-    else:
-        try:
-            c = np.asarray(com, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            raise ValueError(f"com must be an (x, y) pair, got {com!r}") from None
-        if c.shape != (2,) or not np.all(np.isfinite(c)):
-            raise ValueError(f"com must be a finite (x, y) pair, got {com!r}")
-        hull = poly.convex_hull
-        if not hull.contains(shapely.Point(c)) or hull.exterior.distance(shapely.Point(c)) <= 1e-12 * scale:
-            raise ValueError(f"com {tuple(c)} must lie strictly inside the part's convex hull")
+        return v, np.array(poly.centroid.coords[0], dtype=float)
+    try:
+        c = np.asarray(com, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ValueError(f"com must be an (x, y) pair, got {com!r}") from None
+    if c.shape != (2,) or not np.all(np.isfinite(c)):
+        raise ValueError(f"com must be a finite (x, y) pair, got {com!r}")
+    hull = poly.convex_hull
+    scale = float(np.max(np.ptp(v, axis=0)))
+    point = shapely.Point(c)
+    if not hull.contains(point) or hull.exterior.distance(point) <= 1e-12 * scale:
+        raise ValueError(f"com {tuple(c)} must lie strictly inside the part's convex hull")
     return v, c
-
-
-def convex_hull(vertices) -> np.ndarray:
-    """The convex hull's vertices, CCW, without collinear points (shapely/GEOS)."""
-    hull = shapely.geometry.polygon.orient(Polygon(vertices).convex_hull, 1.0)
-    h = np.asarray(hull.exterior.coords, dtype=float)  # closed ring: h[-1] == h[0]
-    # GEOS keeps no collinear points in practice; drop near-collinear ones anyway, because a
-    # zero-width normal cone would create a spurious breakpoint.
-    e = np.diff(np.concatenate((h[-2:-1], h)), axis=0)  # e[i] = h[i] - h[i-1]
-    e_prev, e_next = e[:-1], e[1:]
-    cross = e_prev[:, 0] * e_next[:, 1] - e_prev[:, 1] * e_next[:, 0]
-    scale = np.hypot(e_prev[:, 0], e_prev[:, 1]) * np.hypot(e_next[:, 0], e_next[:, 1])
-    return h[:-1][cross > 1e-12 * scale]
 
 
 # --------------------------------------------------------------------------- piecewise sinusoids

@@ -80,7 +80,8 @@ import pymunk
 import shapely
 from shapely.geometry import Polygon
 
-from envs.orienting import convex_hull, validate_part
+from envs.geometry import convex_decomposition, convex_hull
+from envs.orienting import validate_part
 
 __all__ = ["GRAVITY", "PushOutcome", "PushSimulator"]
 
@@ -137,40 +138,6 @@ def _positive(value, name):
     if not math.isfinite(x) or x <= 0.0:
         raise ValueError(f"{name} must be positive and finite, got {value!r}")
     return x
-
-
-def _convex_pieces(poly: Polygon) -> list[np.ndarray]:
-    """Split a simple polygon into convex pieces (CCW vertex arrays).
-
-    Hertel-Mehlhorn: triangulate, then merge neighbours while the union stays
-    convex; at most 4x the optimal number of pieces, and few shapes keep pymunk's
-    collision detection cheap.
-    """
-    if abs(poly.convex_hull.area - poly.area) <= 1e-12 * poly.area:
-        return [np.asarray(shapely.geometry.polygon.orient(poly).exterior.coords)[:-1]]
-    tris = list(shapely.constrained_delaunay_triangles(poly).geoms)
-    pieces = [t for t in tris if t.area > 1e-14 * poly.area]
-    merged = True
-    while merged:
-        merged = False
-        for i in range(len(pieces)):
-            for j in range(i + 1, len(pieces)):
-                a, b = pieces[i], pieces[j]
-                if a.intersection(b).length <= 0.0:  # no shared edge
-                    continue
-                u = a.union(b)
-                if u.geom_type == "Polygon" and u.convex_hull.area - u.area <= 1e-12 * poly.area:
-                    pieces[i] = u.simplify(0.0)
-                    del pieces[j]
-                    merged = True
-                    break
-            if merged:
-                break
-    out = []
-    for p in pieces:
-        p = shapely.geometry.polygon.orient(p)
-        out.append(np.asarray(p.exterior.coords)[:-1])
-    return out
 
 
 def _bisect(points: np.ndarray, k: int) -> list[np.ndarray]:
@@ -305,7 +272,7 @@ class PushSimulator:
         # inertial regularisation and 10 iterations no longer converge.
         self.dt = min(_STEP_FRACTION * self._r_max / self.pusher_speed,
                       _FRICTION_STEP * self.pusher_speed / (self.mu_table * GRAVITY))
-        self._pieces = _convex_pieces(poly)
+        self._pieces = convex_decomposition(local)
         self._support, self._weights = _support_points(poly, self.n_support, np.zeros(2))
         self._build_space()
 

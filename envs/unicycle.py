@@ -46,7 +46,8 @@ import numpy as np
 from shapely.geometry import Point, Polygon
 
 from .cspace import edge_normals
-from .worlds import World, clearance_grid, convex_decomposition, validate_polygon
+from .geometry import convex_decomposition, validate_polygon
+from .worlds import World, clearance_grid
 
 __all__ = [
     "DEFAULT_FOOTPRINT",

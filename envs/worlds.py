@@ -29,6 +29,8 @@ from scipy import ndimage
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.polygon import orient
 
+from .geometry import convex_decomposition, validate_polygon
+
 __all__ = [
     "World",
     "WORLDS",
@@ -39,8 +41,6 @@ __all__ = [
     "free_mask",
     "connected",
 ]
-
-_AREA_EPS = 1e-9
 
 # numba, when installed, compiles the models' small hot loops (clearance grids here; the
 # collision checks and the lidar in envs.unicycle); without it the numpy/shapely
@@ -58,74 +58,6 @@ except ImportError:  # pragma: no cover
 
     def _njit(f):
         return f
-
-
-def validate_polygon(vertices: Any, name: str = "polygon") -> np.ndarray:
-    """Return ``vertices`` as a CCW (k, 2) float array, or raise ``ValueError`` naming ``name``.
-
-    A valid polygon has at least three finite vertices, does not intersect itself and has
-    positive area. A repeated closing vertex is dropped.
-    """
-    try:
-        v = np.asarray(vertices, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: vertices must be a sequence of (x, y) pairs ({exc})") from None
-    if v.ndim != 2 or v.shape[1] != 2:
-        raise ValueError(f"{name}: vertices must have shape (k, 2), got {v.shape}")
-    if len(v) > 1 and np.all(np.isfinite(v)):
-        # drop repeated consecutive vertices (and a closing copy of the first): their
-        # zero-length edges would have no normal
-        scale = max(1.0, float(np.abs(v).max()))
-        v = v[np.linalg.norm(v - np.roll(v, 1, axis=0), axis=1) > 1e-12 * scale] if len(v) > 1 else v
-    if len(v) < 3:
-        raise ValueError(f"{name}: a polygon needs at least 3 vertices, got {len(v)}")
-    if not np.all(np.isfinite(v)):
-        raise ValueError(f"{name}: vertices must be finite, got {v.tolist()}")
-    poly = Polygon(v)
-    if poly.convex_hull.area <= _AREA_EPS:  # all vertices (nearly) on a line or a point
-        raise ValueError(f"{name}: polygon is degenerate (its vertices are collinear)")
-    if not poly.is_valid:
-        reason = shapely.is_valid_reason(poly)
-        raise ValueError(f"{name}: polygon is not simple ({reason})")
-    if poly.area <= _AREA_EPS:
-        raise ValueError(f"{name}: polygon is degenerate (area {poly.area:g})")
-    poly = orient(poly, 1.0)
-    return np.asarray(poly.exterior.coords, dtype=float)[:-1]
-
-
-def _is_convex(poly: Polygon) -> bool:
-    return poly.convex_hull.area - poly.area <= 1e-9 * max(1.0, poly.area)
-
-
-def convex_decomposition(vertices: np.ndarray) -> list[np.ndarray]:
-    """Split a simple polygon into convex pieces (CCW (k, 2) arrays) covering it exactly.
-
-    Constrained Delaunay triangulation (shapely/GEOS), then Hertel-Mehlhorn style greedy
-    merging of neighbouring pieces while their union stays convex, so that convex input
-    returns itself and an L or U shape returns a handful of pieces, not many triangles.
-    """
-    poly = orient(Polygon(vertices), 1.0)
-    if _is_convex(poly):
-        return [np.asarray(poly.exterior.coords, dtype=float)[:-1]]
-    pieces = [orient(t, 1.0) for t in shapely.constrained_delaunay_triangles(poly).geoms]
-    merged = True
-    while merged:
-        merged = False
-        for i in range(len(pieces)):
-            for j in range(i + 1, len(pieces)):
-                shared = pieces[i].intersection(pieces[j])
-                if shared.length <= 1e-9:  # touching in a point or not at all
-                    continue
-                union = pieces[i].union(pieces[j])
-                if isinstance(union, Polygon) and _is_convex(union):
-                    union = orient(shapely.simplify(union, 0.0), 1.0)
-                    pieces[i] = union
-                    del pieces[j]
-                    merged = True
-                    break
-            if merged:
-                break
-    return [np.asarray(p.exterior.coords, dtype=float)[:-1] for p in pieces]
 
 
 class World:

@@ -9,7 +9,7 @@ from shapely.geometry import Polygon
 
 from envs.orienting import predict_orientation, push_function
 from envs.parts import PARTS, random_part
-from envs.push_physics import PushOutcome, PushSimulator, _convex_pieces, _support_points
+from envs.push_physics import PushOutcome, PushSimulator, _support_points
 
 DEG = math.pi / 180.0
 
@@ -92,18 +92,6 @@ def test_support_points_centre_on_any_com(seed, n):
     assert pts.shape == (n, 2) and w.shape == (n,)
     assert w.sum() == pytest.approx(1.0)
     assert np.allclose(w @ pts, centre, atol=1e-9)
-
-
-@settings(max_examples=25, deadline=None)
-@given(seed=st.integers(0, 10_000))
-def test_convex_pieces_tile_the_polygon(seed):
-    poly = Polygon(random_part(np.random.default_rng(seed)))
-    pieces = [Polygon(p) for p in _convex_pieces(poly)]
-    assert sum(p.area for p in pieces) == pytest.approx(poly.area, rel=1e-9)
-    for p in pieces:
-        assert p.exterior.is_ccw
-        assert p.convex_hull.area == pytest.approx(p.area, rel=1e-9)
-        assert p.difference(poly).area < 1e-9 * poly.area
 
 
 # ----------------------------------------------------------------- known answers
