@@ -32,6 +32,7 @@ plan and draw the radius function, the push function and the interval sequence.
 from __future__ import annotations
 
 import argparse
+import math
 from collections import deque
 from dataclasses import dataclass, field
 
@@ -84,18 +85,20 @@ def slack(F: TransferFunction, belief: Belief, tau: float) -> list[tuple[float, 
 
     ``tau <= 0`` asks for a single orientation (the last push)."""
     t0, W = belief.interval_hull()
-    U, S, n, j = _windows(F, max(tau, _STRICT * 2) if tau > 0 else _STRICT * 2)
     # the part-frame arc is [a, a + W] with a = alpha + pi - t0 - W; it fits window k when
     # a is in [u_k, u_{j(k)+1} - W)
-    c = t0 + W - np.pi
-    lo = U[:n]
-    length = U[j + 1] - W - lo
-    ok = length > _STRICT
-    reps = int(round(TWO_PI / F.period))
-    starts = wrap_angle((lo[ok] + c)[None, :] + (np.arange(reps) * F.period)[:, None]).ravel()
-    lengths = np.tile(length[ok], reps)
-    order = np.argsort(starts)
-    return [(float(s), float(s + w)) for s, w in zip(starts[order], lengths[order])]
+    c = t0 + W - math.pi
+    T = F.period
+    reps = int(round(TWO_PI / T))
+    out = []
+    for _, _, start, end in _windows(F, tau if tau > 0 else 2 * _STRICT):
+        length = end - W - start
+        if length > _STRICT:
+            for i in range(reps):
+                s = (start + c + i * T) % TWO_PI
+                out.append((s, s + length))
+    out.sort()
+    return out
 
 
 def plan(vertices, mode: str = "push", com=None) -> Plan:
@@ -120,7 +123,7 @@ def plan_for(F: TransferFunction) -> Plan:
         if not intervals:
             raise RuntimeError("no push realises the plan's step (degenerate push function)")
         lo, hi = max(intervals, key=lambda iv: iv[1] - iv[0])
-        alpha = float(wrap_angle((lo + hi) / 2.0))
+        alpha = ((lo + hi) / 2.0) % TWO_PI
         belief = belief.push(F, alpha)
         angles.append(alpha)
         slacks.append(intervals)

@@ -12,7 +12,7 @@ from typing import Any
 
 import numpy as np
 import shapely
-from shapely.geometry import MultiPoint, Polygon
+from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
 __all__ = ["validate_polygon", "convex_hull", "convex_decomposition", "is_convex_polygon"]
@@ -39,30 +39,33 @@ def validate_polygon(vertices: Any, name: str = "polygon") -> np.ndarray:
         raise ValueError(f"{name}: vertices must be finite, got NaN or infinite coordinates")
     if len(v) > 1:
         scale = max(float(np.abs(v).max()), 1e-300)
-        step = np.linalg.norm(v - np.roll(v, 1, axis=0), axis=1)
-        keep = step > _REL_LENGTH * scale
+        dv = np.diff(v, axis=0, prepend=v[-1:])  # v[i] - v[i-1], cyclically
+        keep = np.hypot(dv[:, 0], dv[:, 1]) > _REL_LENGTH * scale
         v = v[keep] if keep.any() else v[:1]
     if len(v) < 3:
         raise ValueError(f"{name}: a polygon needs at least 3 distinct vertices, got {len(v)}")
-    extent = float(np.max(np.ptp(v, axis=0)))
-    sv = np.linalg.svd(v - v.mean(axis=0), compute_uv=False)
-    if extent == 0.0 or sv[1] <= _REL_LENGTH * sv[0]:
+    d = v - v[0]
+    far = d[int(np.argmax(d[:, 0] ** 2 + d[:, 1] ** 2))]
+    extent2 = float(far @ far)
+    # all vertices on the line through v[0] and the farthest vertex: collinear
+    if extent2 == 0.0 or np.abs(d[:, 0] * far[1] - d[:, 1] * far[0]).max() <= _REL_LENGTH * extent2:
         raise ValueError(f"{name}: polygon is degenerate: zero area (its vertices are collinear)")
     poly = Polygon(v)
     if not poly.is_valid:
         reason = shapely.is_valid_reason(poly)
         raise ValueError(f"{name}: polygon is not simple: it self-intersects ({reason})")
-    if poly.area <= _REL_AREA * extent**2:
-        raise ValueError(f"{name}: polygon is degenerate: zero area ({poly.area:g})")
-    poly = orient(poly, 1.0)
-    return np.asarray(poly.exterior.coords, dtype=float)[:-1]
+    x, y = v[:, 0], v[:, 1]
+    area2 = float(x[:-1] @ y[1:] - x[1:] @ y[:-1] + x[-1] * y[0] - x[0] * y[-1])  # shoelace, signed
+    if abs(area2) <= 2.0 * _REL_AREA * extent2:
+        raise ValueError(f"{name}: polygon is degenerate: zero area ({abs(area2) / 2:g})")
+    return v.copy() if area2 > 0 else v[::-1].copy()
 
 
 def convex_hull(points: Any) -> np.ndarray:
     """CCW ``(k, 2)`` vertices of the convex hull of a point set, without collinear or
     repeated vertices (a zero-width normal cone or a zero-length edge has no meaning for the
     support function and the Cspace transform)."""
-    hull = MultiPoint(np.asarray(points, dtype=float).reshape(-1, 2)).convex_hull
+    hull = shapely.convex_hull(shapely.multipoints(np.asarray(points, dtype=float).reshape(-1, 2)))
     if hull.geom_type != "Polygon":
         raise ValueError("points: the convex hull is degenerate (the points are collinear)")
     h = np.asarray(orient(hull, 1.0).exterior.coords, dtype=float)  # closed ring

@@ -248,6 +248,8 @@ class TransferFunction:
         shifts = np.repeat(np.arange(3) * self.period, len(self._s))
         object.__setattr__(self, "_U3", np.append(np.tile(self._u[:-1], 3) + shifts, self._u[0] + 3 * self.period))
         object.__setattr__(self, "_S3", np.tile(self._s, 3) + shifts)
+        object.__setattr__(self, "_U3list", self._U3.tolist())
+        object.__setattr__(self, "_S3list", self._S3.tolist())
         # Are distinct stable classes always more than ORIENTATION_TOL apart (modulo T)? Then
         # "one orientation" is decided exactly by class indices, without the tolerance test.
         n = len(self._s)
@@ -320,6 +322,10 @@ def _find_period(stable: np.ndarray, unstable: np.ndarray, base: int) -> int:
     m = len(stable)
     for k in sorted((k for k in range(base, m + 1, base) if m % k == 0), reverse=True):
         T = TWO_PI / k
+        # cheap rejection first: the first stable point's image must be a stable point
+        gap = np.abs(np.mod(stable - stable[0] - T + np.pi, TWO_PI) - np.pi).min()
+        if gap > _PERIOD_TOL:
+            continue
         ok = True
         for pts in (stable, unstable):
             # circular distance from each rotated point to its nearest original point
@@ -400,17 +406,21 @@ def predict_orientation(transfer: TransferFunction, theta, alpha):
 # so a plan never depends on floating-point luck.
 _STRICT = 1e-9
 
-def _lifted(F: TransferFunction):
-    """Unstable points ``U`` and stable points ``S`` lifted over three periods."""
-    return F._U3, F._S3, len(F._s)
+def _windows(F: TransferFunction, tau: float) -> list:
+    """For each step k of one period, the window ``(u_k, u_{j+1})``: the widest interval
+    starting at ``u_k`` whose image is narrower than ``tau`` (``j`` the last index with
+    ``s_j - s_k < tau``), as ``(k, j, start, end)`` on the lifted line.
 
-
-def _windows(F: TransferFunction, tau: float):
-    """For each step k of one period: the end index j(k) of the widest window starting at
-    ``u_k`` whose image is narrower than ``tau`` (``s_j - s_k < tau``)."""
-    U, S, n = _lifted(F)
-    j = np.searchsorted(S, S[:n] + (tau - _STRICT), side="left") - 1
-    return U, S, n, j
+    Plain Python over lists: a part has a handful of stable points, and bisect on lists is
+    several times faster than numpy calls at that size (``benchmarks/bench_push_orient.py``
+    times ``plan``)."""
+    U, S = F._U3list, F._S3list
+    bound = tau - _STRICT
+    out = []
+    for k in range(len(F._slist)):
+        j = bisect.bisect_left(S, S[k] + bound) - 1
+        out.append((k, j, U[k], U[j + 1]))
+    return out
 
 
 def goldberg_widths(F: TransferFunction) -> np.ndarray:
@@ -420,16 +430,15 @@ def goldberg_widths(F: TransferFunction) -> np.ndarray:
     than ``Theta_i``; the sequence ends once an interval of a whole period qualifies. The plan
     itself is built in ``baselines.goldberg``.
     """
-    T = F.period
-    widths = [float(F.step_widths.max())]
-    n = len(F._s)
+    u = F._ulist
+    n = len(F._slist)
+    widths = [max(b - a for a, b in zip(u, u[1:]))]
     if n == 1:  # one stable orientation per period: a single push orients the part
         return np.array(widths)
     while True:
-        U, S, n, j = _windows(F, widths[-1])
-        w = U[j + 1] - U[:n]
-        widths.append(float(w.max()))
-        if np.any(j - np.arange(n) >= n - 1):
+        wins = _windows(F, widths[-1])
+        widths.append(max(end - start for _, _, start, end in wins))
+        if any(j - k >= n - 1 for k, j, _, _ in wins):
             # some window holds a whole period: the first push, from the whole circle, lands
             # in an interval narrower than the previous width (the loop's exit, Theta >= T)
             return np.array(widths)
@@ -437,7 +446,6 @@ def goldberg_widths(F: TransferFunction) -> np.ndarray:
             raise RuntimeError("Goldberg's iteration made no progress (degenerate push function)")
         if len(widths) > 4 * n + 2:
             raise RuntimeError("Goldberg's iteration did not terminate")
-
 
 
 # --------------------------------------------------------------------------- beliefs
