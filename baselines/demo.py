@@ -1,0 +1,141 @@
+"""The package's main job (``make demo``): oracle plans, then agents vs oracles vs random.
+
+1. Goldberg's plans for a few named parts: printed, and drawn to ``OUT/goldberg_<part>.png``
+   (radius function, push function, interval sequence).
+2. The Goldberg oracle rolled through ``PushOrient-v0`` from random starts.
+3. ``baselines.compare`` on both environments with the shipped PPO agents
+   (``training/pretrained/``) vs the oracle (Goldberg, NHP) vs random, on the same seeded
+   episodes: tables printed, ``results.json``/``table.md``/pictures under ``OUT/<agent>/``.
+
+Sized to finish within about 3 minutes on 2 cores (``--quick`` for fewer episodes). A
+missing piece (an agent not shipped, the NHUnicycle env or its planner not importable) is
+reported and skipped, never a crash.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+import traceback
+from pathlib import Path
+
+import numpy as np
+
+PRETRAINED = Path(__file__).resolve().parent.parent / "training" / "pretrained"
+PARTS_SHOWN = ("square", "rectangle", "right-triangle", "pentagon", "L")
+
+# (title, env id, agents to compare together, episodes, quick episodes)
+COMPARISONS = (
+    ("push_orient_pentagon", "PushOrient-v0",
+     ("push_orient_pentagon", "push_orient_pentagon_s1", "push_orient_pentagon_s2"), 100, 20),
+    ("push_orient_random", "PushOrient-v0", ("push_orient_random",), 100, 20),
+    ("nh_maze", "NHUnicycle-v0", ("nh_maze",), 20, 5),
+    ("nh_random", "NHUnicycle-v0", ("nh_random",), 20, 5),
+)
+
+
+def show_plans(out: Path) -> None:
+    from baselines.goldberg import plan, plot_plan
+    from envs.parts import PARTS
+
+    print("== Goldberg's sensorless orienting plans (push mode)")
+    for name in PARTS_SHOWN:
+        p = plan(PARTS[name], "push")
+        angles = ", ".join(f"{np.degrees(a):.1f}" for a in p.angles)
+        print(f"  {name:15s} {len(p)} push(es), period {np.degrees(p.period):6.1f} deg; alpha (deg): {angles}")
+        plot_plan(p, PARTS[name], str(out / f"goldberg_{name}.png"), title=f"{name} (push)")
+    print(f"  figures: {out}/goldberg_<part>.png")
+
+
+def roll_oracle(episodes: int = 5) -> None:
+    import gymnasium as gym
+
+    import envs  # noqa: F401
+    from baselines.goldberg import GoldbergPolicy
+
+    print("== Goldberg's plan played in PushOrient-v0 (random parts, continuous actions)")
+    env = gym.make("PushOrient-v0", part="random")
+    policy = GoldbergPolicy(env)
+    for seed in range(episodes):
+        obs, info = env.reset(seed=seed)
+        policy.reset(obs, info)
+        done = False
+        while not done:
+            obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
+            done = terminated or truncated
+        print(f"  seed {seed}: {len(env.unwrapped.part)}-gon, success={info['is_success']}, "
+              f"pushes={info['pushes']} (optimal {info['optimal_pushes']})")
+    env.close()
+
+
+def compare_one(title: str, env_id: str, agents, episodes: int, out: Path, gif: bool) -> bool:
+    from baselines.compare import markdown_table, run_comparison, write_outputs
+    from baselines.policies import load_run_config
+
+    present = [a for a in agents if (PRETRAINED / a / "model.zip").is_file()]
+    if not present:
+        print(f"== {title}: skipped, no shipped agent under {PRETRAINED}/{agents[0]} (run `make train`)")
+        return False
+    missing = [a for a in agents if a not in present]
+    if missing:
+        print(f"  (not shipped, left out: {', '.join(missing)})")
+    env_kwargs = dict(load_run_config(PRETRAINED / present[0]).get("env_kwargs") or {})
+    specs = ["oracle"] + [f"ppo={PRETRAINED / a}" for a in present] + ["random"]
+    print(f"== {title}: {env_id} {json.dumps(env_kwargs)}, {episodes} episodes")
+    t0 = time.time()
+    results, records = run_comparison(env_id, env_kwargs, specs, episodes, seed=1000, progress=True, gif=gif)
+    print(markdown_table(results))
+    written = write_outputs(out / title, results, records, env_kwargs, gif=gif)
+    print(f"  wrote {len(written)} files under {out / title} ({time.time() - t0:.0f} s)")
+    return True
+
+
+def nh_available() -> str | None:
+    """None if the NHUnicycle env and its planners import, else why not."""
+    try:
+        import gymnasium as gym
+
+        import envs  # noqa: F401
+        import baselines.nhp  # noqa: F401
+        import baselines.visibility  # noqa: F401
+
+        gym.make("NHUnicycle-v0").close()
+    except Exception as exc:  # any failure here means: skip that part of the demo
+        return f"{type(exc).__name__}: {exc}"
+    return None
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m baselines.demo", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--out", default="results", help="where the pictures and tables go")
+    ap.add_argument("--quick", action="store_true", help="few episodes (a smoke run)")
+    ap.add_argument("--no-gif", action="store_true")
+    args = ap.parse_args(argv)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.time()
+    show_plans(out)
+    roll_oracle()
+    why_not = nh_available()
+    failures = []
+    for title, env_id, agents, episodes, quick in COMPARISONS:
+        if env_id == "NHUnicycle-v0" and why_not:
+            print(f"== {title}: skipped, NHUnicycle-v0 is not available here ({why_not})")
+            continue
+        try:
+            compare_one(title, env_id, agents, quick if args.quick else episodes, out, gif=not args.no_gif)
+        except Exception:
+            # one broken comparison must not hide the others' results
+            traceback.print_exc()
+            failures.append(title)
+    print(f"demo finished in {time.time() - t0:.0f} s; results under {out}/")
+    if failures:
+        print(f"FAILED: {', '.join(failures)}")
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

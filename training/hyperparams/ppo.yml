@@ -1,0 +1,114 @@
+# PPO hyperparameters in rl-zoo3's format (python -m rl_zoo3.train --algo ppo --env ENV_ID
+# --gym-packages envs --conf-file training/hyperparams/ppo.yml).
+# rl-zoo3 reads only the key equal to the env id; the main variants sit under keys
+# "ENV_ID/VARIANT", which rl-zoo3 ignores and `python -m training.train` selects with
+# --variant VARIANT or automatically when their env_kwargs all match the given --env-kwargs.
+
+# PushOrient-v0 on a fixed part (the irregular pentagon, Goldberg plan of 5 pushes).
+# Measured (runs/, 200k steps): with gamma 0.99, ent_coef 0.01 and raw rewards the
+# deterministic policy still looped on one push at 110k steps (eval success 0); with
+# gamma 0.95, no entropy bonus, reward normalisation and lr 1e-3 it solved the part in
+# 5 pushes by 30k; at a constant lr the deterministic policy then flipped between 100% and
+# 0% (a loop on one push) from one evaluation to the next, so the lr decays linearly to 0
+# over 100k steps. Discrete directions: 24 of them (15 deg) realise the 5-push plan
+# (the grid BFS finds 5) while a random agent succeeds 6% of the time (36: 1.7%).
+PushOrient-v0:
+  env_kwargs:
+    part: pentagon
+    action_type: discrete
+    n_angles: 24
+  n_envs: 8
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.95
+  ent_coef: 0.0
+  learning_rate: lin_1e-3
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[64, 64])"
+
+# PushOrient-v0 on a new random polygon (3..10 vertices) each episode: one policy reads the
+# part's radius function from the second half of the observation.
+PushOrient-v0/random:
+  env_kwargs:
+    part: random
+    action_type: discrete
+    n_angles: 36
+  n_envs: 8
+  n_timesteps: !!float 2e6
+  policy: 'MlpPolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.95
+  ent_coef: 0.001
+  learning_rate: lin_1e-3
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[256, 256])"
+
+# NHUnicycle-v0 in the maze (10 m x 10 m), random start and goal poses each episode.
+# The reward is already shaped (progress on the obstacle-aware distance field); lidar and
+# goal features lie in [-1, 1]. Normalising observations and rewards is rl-zoo3's usual
+# choice for such navigation tasks.
+NHUnicycle-v0:
+  env_kwargs:
+    world: maze
+  n_envs: 8
+  n_timesteps: !!float 1e6
+  policy: 'MlpPolicy'
+  normalize: true
+  n_steps: 512
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.005
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[128, 128])"
+
+# NHUnicycle-v0 with new random obstacles each episode.
+NHUnicycle-v0/random:
+  env_kwargs:
+    world: random
+  n_envs: 8
+  n_timesteps: !!float 2e6
+  policy: 'MlpPolicy'
+  normalize: true
+  n_steps: 512
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.005
+  learning_rate: !!float 3e-4
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[128, 128])"
+
+# PushOrient-v0, random parts, with CircularPushFeatures (training/train.py): the belief
+# and the belief-weighted world-frame potential through circular convolutions, so the
+# features rotate with the world as push directions do. --variant random-circular.
+PushOrient-v0/random-circular:
+  env_kwargs:
+    part: random
+    action_type: discrete
+    n_angles: 36
+  n_envs: 8
+  n_timesteps: !!float 2e6
+  policy: 'MlpPolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.95
+  ent_coef: 0.001
+  learning_rate: lin_1e-3
+  clip_range: 0.2
+  policy_kwargs: "dict(features_extractor_class=CircularPushFeatures, net_arch=dict(pi=[64], vf=[64]))"
