@@ -31,9 +31,11 @@ import time
 import numpy as np
 from shapely.geometry import LineString
 
+from envs.checks import check_goal_tolerance
 from envs.potential import distance_field
 from envs.unicycle import action_velocities, integrate, wrap_angle
 from envs.worlds import World, clearance_grid, make_world
+
 
 from .planning import PlanResult, check_pose, check_positive, geometry, plan_cost
 
@@ -63,13 +65,7 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, dt=0.1, speed=2.0, turn
     speed = check_positive(speed, "speed")
     turn_rate = check_positive(turn_rate, "turn_rate")
     sp = check_positive(switch_penalty, "switch_penalty", allow_zero=True)
-    try:
-        tol_pos, tol_th = goal_tolerance
-    except (TypeError, ValueError):
-        raise ValueError(f"goal_tolerance: expected (position, heading or None), got {goal_tolerance!r}") from None
-    tol_pos = check_positive(tol_pos, "goal_tolerance (position)")
-    if tol_th is not None:
-        tol_th = check_positive(tol_th, "goal_tolerance (heading)", allow_zero=True)
+    tol_pos, tol_th = check_goal_tolerance(goal_tolerance)
     if isinstance(max_expansions, bool) or not isinstance(max_expansions, (int, np.integer)) or max_expansions < 1:
         raise ValueError(f"max_expansions: must be a positive integer, got {max_expansions!r}")
     if time_limit is not None:

@@ -61,8 +61,10 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from envs.checks import check_goal_tolerance
 from envs.unicycle import action_velocities, wrap_angle
 from envs.worlds import World, make_world
+
 
 from .planning import PlanResult, check_pose, check_positive, geometry, plan_cost
 from .visibility import VisibilityGraph
@@ -90,17 +92,6 @@ _GOAL_SLACK = 0.75
 
 # ----------------------------------------------------------------------------- arguments
 
-def _check_tolerance(goal_tolerance) -> tuple[float, float | None]:
-    try:
-        pos, head = goal_tolerance
-    except (TypeError, ValueError):
-        raise ValueError(f"goal_tolerance: expected (position, heading or None), got {goal_tolerance!r}") from None
-    pos = check_positive(pos, "goal_tolerance (position)")
-    if head is not None:
-        head = check_positive(head, "goal_tolerance (heading)", allow_zero=True)
-    return pos, head
-
-
 def _check_args(world, footprint, xy_res, theta_res, dt, speed, turn_rate, switch_penalty, heuristic,
                 goal_tolerance, max_expansions, time_limit):
     if not isinstance(world, World):
@@ -113,7 +104,7 @@ def _check_args(world, footprint, xy_res, theta_res, dt, speed, turn_rate, switc
     switch_penalty = check_positive(switch_penalty, "switch_penalty", allow_zero=True)
     if heuristic not in HEURISTICS:
         raise ValueError(f"heuristic: must be one of {HEURISTICS}, got {heuristic!r}")
-    tol = _check_tolerance(goal_tolerance)
+    tol = check_goal_tolerance(goal_tolerance)
     if isinstance(max_expansions, bool) or not isinstance(max_expansions, (int, np.integer)) or max_expansions < 1:
         raise ValueError(f"max_expansions: must be a positive integer, got {max_expansions!r}")
     if time_limit is not None:

@@ -19,6 +19,7 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
+from envs.checks import check_positive
 from envs.unicycle import CollisionChecker, Footprint
 from envs.worlds import World, clearance_grid
 
@@ -75,18 +76,6 @@ def plan_cost(actions, dt: float, switch_penalty: float) -> float:
     a = np.asarray(actions).reshape(-1)
     switches = int(np.count_nonzero(np.diff(a))) if len(a) > 1 else 0
     return float(len(a) * dt + switches * switch_penalty)
-
-
-def check_positive(value: Any, name: str, allow_zero: bool = False) -> float:
-    """``value`` as a finite float > 0 (>= 0 with ``allow_zero``), else ``ValueError`` naming it."""
-    try:
-        f = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number, got {value!r}") from None
-    if not math.isfinite(f) or f < 0 or (f == 0 and not allow_zero):
-        kind = "non-negative" if allow_zero else "positive"
-        raise ValueError(f"{name}: must be a {kind} finite number, got {value!r}")
-    return f
 
 
 def check_pose(value: Any, name: str, world: World, checker: CollisionChecker,

@@ -98,6 +98,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from .checks import check_goal_tolerance
+from .checks import check_positive as _positive
 from .potential import DistanceField, distance_field
 from .unicycle import (HAVE_NUMBA, CollisionChecker, Footprint, _lidar_cache_nb, _lidar_kernel, _njit,
                        action_velocities, integrate_pose, lidar, wrap_angle)
@@ -131,16 +133,6 @@ def _observation_kernel(x, y, th, seg, rays, max_range, starts, gx, gy, gth, dia
     return out
 
 
-def _positive(value: Any, name: str) -> float:
-    try:
-        f = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number, got {value!r}") from None
-    if not (math.isfinite(f) and f > 0):
-        raise ValueError(f"{name}: must be a positive finite number, got {value!r}")
-    return f
-
-
 class NHUnicycleEnv(gym.Env):
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
@@ -166,7 +158,7 @@ class NHUnicycleEnv(gym.Env):
             raise ValueError(f"n_rays: must be a positive integer, got {n_rays!r}")
         self.n_rays = int(n_rays)
         self.max_range = _positive(max_range, "max_range")
-        self.goal_tolerance = self._check_tolerance(goal_tolerance)
+        self.goal_tolerance = check_goal_tolerance(goal_tolerance)
         self.footprint = Footprint.from_spec(footprint)
         # a name is kept as the spec, so that "random" draws a new world at every reset
         initial = make_world(world, np.random.default_rng(0))
@@ -196,17 +188,6 @@ class NHUnicycleEnv(gym.Env):
         self._clock = None
 
     # ------------------------------------------------------------------ setup helpers
-    @staticmethod
-    def _check_tolerance(tol: Any) -> tuple[float, float | None]:
-        try:
-            pos, head = tol
-        except (TypeError, ValueError):
-            raise ValueError(f"goal_tolerance: expected (position m, heading rad or None), got {tol!r}") from None
-        pos = _positive(pos, "goal_tolerance[0] (position)")
-        if head is not None:
-            head = _positive(head, "goal_tolerance[1] (heading)")
-        return (pos, head)
-
     def _set_world(self, world: World) -> None:
         self.world = world
         self.collision_checker = CollisionChecker(world, self.footprint)

@@ -80,6 +80,7 @@ import pymunk
 import shapely
 from shapely.geometry import Polygon
 
+from envs.checks import check_positive as _positive
 from envs.geometry import convex_decomposition, convex_hull
 from envs.orienting import validate_part
 
@@ -128,16 +129,6 @@ class PushOutcome:
     frames: list | None = None
     sim_time: float = 0.0
     steps: int = 0
-
-
-def _positive(value, name):
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a positive number, got {value!r}") from None
-    if not math.isfinite(x) or x <= 0.0:
-        raise ValueError(f"{name} must be positive and finite, got {value!r}")
-    return x
 
 
 def _bisect(points: np.ndarray, k: int) -> list[np.ndarray]:

@@ -46,6 +46,7 @@ import numpy as np
 from shapely.geometry import Point, Polygon
 
 from .cspace import edge_normals
+from .checks import check_positive as _positive
 from .geometry import convex_decomposition, validate_polygon
 from .worlds import World, clearance_grid
 
@@ -67,16 +68,6 @@ DEFAULT_FOOTPRINT = np.array([[-0.2, -0.15], [0.2, -0.15], [0.2, 0.15], [-0.2, 0
 #: Discrete actions, numbered exactly: 0 fwd (v = +speed), 1 rev (v = -speed),
 #: 2 ccw (omega = +turn_rate), 3 cw (omega = -turn_rate).
 ACTIONS = ("fwd", "rev", "ccw", "cw")
-
-
-def _positive(value: Any, name: str, allow_zero: bool = False) -> float:
-    try:
-        f = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a number, got {value!r}") from None
-    if not math.isfinite(f) or f < 0 or (f == 0 and not allow_zero):
-        raise ValueError(f"{name}: must be a {'non-negative' if allow_zero else 'positive'} finite number, got {value!r}")
-    return f
 
 
 class Footprint:

@@ -1,0 +1,38 @@
+"""Argument checks shared by the models, the environments and the planners.
+
+Bad input gets a ``ValueError`` that names the argument and the problem, the same way
+everywhere, instead of a crash deep inside numpy, shapely or pymunk.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+__all__ = ["check_positive", "check_goal_tolerance"]
+
+
+def check_positive(value: Any, name: str, allow_zero: bool = False) -> float:
+    """``value`` as a finite float > 0 (>= 0 with ``allow_zero``), else ``ValueError`` naming it."""
+    if isinstance(value, bool):
+        raise ValueError(f"{name}: expected a number, got {value!r}")
+    try:
+        f = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name}: expected a number, got {value!r}") from None
+    if not math.isfinite(f) or f < 0 or (f == 0 and not allow_zero):
+        kind = "non-negative" if allow_zero else "positive"
+        raise ValueError(f"{name}: must be a {kind} finite number, got {value!r}")
+    return f
+
+
+def check_goal_tolerance(tol: Any) -> tuple[float, float | None]:
+    """``(position m, heading rad or None)`` with both positive; ``None`` heading = position only."""
+    try:
+        pos, head = tol
+    except (TypeError, ValueError):
+        raise ValueError(f"goal_tolerance: expected (position m, heading rad or None), got {tol!r}") from None
+    pos = check_positive(pos, "goal_tolerance[0] (position)")
+    if head is not None:
+        head = check_positive(head, "goal_tolerance[1] (heading)")
+    return pos, head
