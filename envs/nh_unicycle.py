@@ -101,6 +101,7 @@ from gymnasium import spaces
 from .checks import check_goal_tolerance
 from .checks import check_positive as _positive
 from .potential import DistanceField, distance_field
+from .rendering import PygameWindow, surface_to_rgb
 from .unicycle import (HAVE_NUMBA, CollisionChecker, Footprint, _lidar_cache_nb, _lidar_kernel, _njit,
                        action_velocities, integrate_pose, lidar, wrap_angle)
 from .worlds import World, connected, make_world
@@ -133,7 +134,7 @@ def _observation_kernel(x, y, th, seg, rays, max_range, starts, gx, gy, gth, dia
     return out
 
 
-class NHUnicycleEnv(gym.Env):
+class NHUnicycleEnv(PygameWindow, gym.Env):
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
     PROGRESS_REWARD = 1.0
@@ -184,8 +185,6 @@ class NHUnicycleEnv(gym.Env):
         self._trail: list[tuple[float, float]] = []
         self._last_success = False
         self._last_collision = False
-        self._window = None
-        self._clock = None
 
     # ------------------------------------------------------------------ setup helpers
     def _set_world(self, world: World) -> None:
@@ -407,16 +406,9 @@ class NHUnicycleEnv(gym.Env):
         self._draw_robot(surf, px, scale, self.goal, (60, 180, 60), 2)
         self._draw_robot(surf, px, scale, self.pose, (40, 90, 220), 0)
         if self.render_mode == "human":
-            if self._window is None:
-                pygame.display.init()
-                self._window = pygame.display.set_mode((size, size))
-                self._clock = pygame.time.Clock()
-            self._window.blit(surf, (0, 0))
-            pygame.event.pump()
-            pygame.display.flip()
-            self._clock.tick(self.metadata["render_fps"])
+            self._show(surf, "NHUnicycle-v0")
             return None
-        return np.ascontiguousarray(np.transpose(pygame.surfarray.array3d(surf), (1, 0, 2)))
+        return surface_to_rgb(surf)
 
     def _draw_robot(self, surf, px, scale, pose, colour, width):
         import pygame
@@ -430,17 +422,3 @@ class NHUnicycleEnv(gym.Env):
             pygame.draw.polygon(surf, colour, pts, width)
         tip = 1.2 * max(self.footprint.circumscribed_radius, 0.1)
         pygame.draw.line(surf, (0, 0, 0), px(x, y), px(x + tip * math.cos(th), y + tip * math.sin(th)), 2)
-
-    def close(self):
-        if self._window is not None:
-            import pygame
-
-            pygame.display.quit()
-            self._window = None
-            self._clock = None
-
-    def __getstate__(self):
-        state = self.__dict__.copy()
-        state["_window"] = None  # pygame objects do not pickle; they are recreated lazily
-        state["_clock"] = None
-        return state

@@ -103,6 +103,7 @@ from envs.orienting import (
     wrap_angle,
 )
 from envs.parts import PARTS, random_part
+from envs.rendering import PygameWindow, surface_to_rgb
 
 __all__ = ["PushOrientEnv"]
 
@@ -111,7 +112,7 @@ _ACTION_TYPES = ("continuous", "discrete")
 _PHYSICS = ("analytic", "pymunk")
 
 
-class PushOrientEnv(gym.Env):
+class PushOrientEnv(PygameWindow, gym.Env):
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 4}
 
     def __init__(
@@ -165,8 +166,6 @@ class PushOrientEnv(gym.Env):
         self.last_alpha = None
         self._simulator = None
         self._last_outcome = None
-        self._window = None
-        self._clock = None
 
     # ------------------------------------------------------------------ model set-up
 
@@ -306,16 +305,8 @@ class PushOrientEnv(gym.Env):
         size = 400
         surf = self._draw(pygame, size)
         if self.render_mode == "rgb_array":
-            return np.transpose(np.array(pygame.surfarray.pixels3d(surf)), (1, 0, 2)).copy()
-        if self._window is None:
-            pygame.display.init()  # not pygame.init(): no audio device is needed
-            self._window = pygame.display.set_mode((size, size))
-            pygame.display.set_caption("PushOrient-v0")
-            self._clock = pygame.time.Clock()
-        self._window.blit(surf, (0, 0))
-        pygame.event.pump()
-        pygame.display.flip()
-        self._clock.tick(self.metadata["render_fps"])
+            return surface_to_rgb(surf)
+        self._show(surf, "PushOrient-v0")
         return None
 
     def _draw(self, pygame, size: int):
@@ -382,19 +373,5 @@ class PushOrientEnv(gym.Env):
             surf = pygame.Surface((size, size))
             surf.fill((250, 250, 245))
             self._simulator.draw(surf, fr, origin=first[:2], part_color=(90, 110, 160), pusher_color=(40, 140, 60))
-            frames.append(np.transpose(np.array(pygame.surfarray.pixels3d(surf)), (1, 0, 2)).copy())
+            frames.append(surface_to_rgb(surf))
         return frames
-
-    def close(self):
-        if self._window is not None:
-            import pygame
-
-            pygame.display.quit()
-            self._window = None
-            self._clock = None
-
-    def __getstate__(self):
-        state = self.__dict__.copy()
-        state["_window"] = None
-        state["_clock"] = None
-        return state
