@@ -37,7 +37,7 @@ from envs.unicycle import action_velocities, integrate, wrap_angle
 from envs.worlds import World, clearance_grid, make_world
 
 
-from .planning import PlanResult, check_pose, check_positive, geometry, plan_cost
+from .planning import PlanResult, budget_exhausted, check_pose, check_positive, geometry, plan_cost
 
 __all__ = ["REPULSION", "HEADING_WEIGHT", "plan"]
 
@@ -133,11 +133,9 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, dt=0.1, speed=2.0, turn
             found = c
             break
         expansions += 1
-        if expansions >= max_expansions:
-            reason = f"max_expansions={max_expansions} reached"
-            break
-        if time_limit is not None and (expansions & 255) == 0 and time.perf_counter() - t0 > time_limit:
-            reason = f"time_limit={time_limit} s reached"
+        stop = budget_exhausted(expansions, max_expansions, time_limit, t0)
+        if stop:
+            reason = stop
             break
         nbrs = []
         for jx, jy, kk in ((ix + 1, iy, k), (ix - 1, iy, k), (ix, iy + 1, k), (ix, iy - 1, k),

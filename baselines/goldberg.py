@@ -154,7 +154,7 @@ class GridPlan:
     breadth-first search over grid angles on the exact belief found the plan.
     """
 
-    actions: list[int]
+    actions: list  # grid indices (discrete) or Box actions (continuous)
     angles: np.ndarray
     method: str
     optimal: bool
@@ -262,7 +262,7 @@ class GoldbergPolicy:
             # alpha = pi * a with a in [-1, 1]
             a = np.mod(p.angles + np.pi, TWO_PI) - np.pi
             self._actions = [np.array([x / np.pi], dtype=np.float32) for x in a]
-            self.result = GridPlan(list(range(len(p))), p.angles, "goldberg", True, len(p))
+            self.result = GridPlan(list(self._actions), p.angles, "goldberg", True, len(p))
         self._i = 0
 
     def act(self, obs=None, info=None):

@@ -66,7 +66,7 @@ from envs.unicycle import action_velocities, wrap_angle
 from envs.worlds import World, make_world
 
 
-from .planning import PlanResult, check_pose, check_positive, geometry, plan_cost
+from .planning import PlanResult, budget_exhausted, check_pose, check_positive, geometry, plan_cost
 from .visibility import VisibilityGraph
 
 __all__ = ["HEURISTICS", "POTENTIAL_WEIGHT", "COARSE_RES", "COARSE_HEADINGS", "COARSE_DRIFT", "COARSE_DRIFT_COST",
@@ -461,11 +461,9 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, theta_res=math.radians(
             found = n
             break
         expansions += 1
-        if expansions >= max_expansions:
-            reason = f"max_expansions={max_expansions} reached"
-            break
-        if time_limit is not None and (expansions & 255) == 0 and time.perf_counter() - t0 > time_limit:
-            reason = f"time_limit={time_limit} s reached"
+        stop = budget_exhausted(expansions, max_expansions, time_limit, t0)
+        if stop:
+            reason = stop
             break
         c, s = math.cos(th), math.sin(th)
         # One look-up settles most motions far from everything: the footprint stays within

@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import math
+import time
 import weakref
 from dataclasses import dataclass, field
 from typing import Any
@@ -76,6 +77,16 @@ def plan_cost(actions, dt: float, switch_penalty: float) -> float:
     a = np.asarray(actions).reshape(-1)
     switches = int(np.count_nonzero(np.diff(a))) if len(a) > 1 else 0
     return float(len(a) * dt + switches * switch_penalty)
+
+
+def budget_exhausted(expansions: int, max_expansions: int, time_limit: float | None, t0: float) -> str | None:
+    """Why a best-first search must stop now (its reason), or None: the expansion budget, or
+    the wall-clock limit (read every 256 expansions, so the clock stays off the hot path)."""
+    if expansions >= max_expansions:
+        return f"max_expansions={max_expansions} reached"
+    if time_limit is not None and (expansions & 255) == 0 and time.perf_counter() - t0 > time_limit:
+        return f"time_limit={time_limit} s reached"
+    return None
 
 
 def check_pose(value: Any, name: str, world: World, checker: CollisionChecker,

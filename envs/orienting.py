@@ -245,11 +245,10 @@ class TransferFunction:
         object.__setattr__(self, "_sfull", [float(x) for x in self.stable])
         object.__setattr__(self, "_step_offset", c)
         # steps lifted over three periods, for Goldberg's window search
-        shifts = np.repeat(np.arange(3) * self.period, len(self._s))
-        object.__setattr__(self, "_U3", np.append(np.tile(self._u[:-1], 3) + shifts, self._u[0] + 3 * self.period))
-        object.__setattr__(self, "_S3", np.tile(self._s, 3) + shifts)
-        object.__setattr__(self, "_U3list", self._U3.tolist())
-        object.__setattr__(self, "_S3list", self._S3.tolist())
+        T = self.period
+        object.__setattr__(self, "_U3list", [u + i * T for i in range(3) for u in self._ulist[:-1]]
+                           + [self._ulist[0] + 3 * T])
+        object.__setattr__(self, "_S3list", [s + i * T for i in range(3) for s in self._slist])
         # Are distinct stable classes always more than ORIENTATION_TOL apart (modulo T)? Then
         # "one orientation" is decided exactly by class indices, without the tolerance test.
         n = len(self._s)
