@@ -9,7 +9,9 @@ from __future__ import annotations
 import math
 from typing import Any
 
-__all__ = ["check_positive", "check_goal_tolerance"]
+import numpy as np
+
+__all__ = ["check_positive", "check_int", "check_goal_tolerance"]
 
 
 def check_positive(value: Any, name: str, allow_zero: bool = False) -> float:
@@ -24,6 +26,20 @@ def check_positive(value: Any, name: str, allow_zero: bool = False) -> float:
         kind = "non-negative" if allow_zero else "positive"
         raise ValueError(f"{name}: must be a {kind} finite number, got {value!r}")
     return f
+
+
+def check_int(value: Any, name: str, minimum: int | None = None) -> int:
+    """``value`` as a Python int (``>= minimum`` when given), else ``ValueError`` naming it.
+
+    Booleans and floats are refused, even integral ones: a count given as ``3.0`` is usually
+    a slip, and ``True`` is never a count.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name}: expected an integer, got {value!r}")
+    value = int(value)
+    if minimum is not None and value < minimum:
+        raise ValueError(f"{name}: must be an integer >= {minimum}, got {value!r}")
+    return value
 
 
 def check_goal_tolerance(tol: Any) -> tuple[float, float | None]:
