@@ -33,13 +33,15 @@ from shapely.geometry import LineString
 
 from envs.checks import check_goal_tolerance
 from envs.potential import distance_field
-from envs.unicycle import action_velocities, integrate, wrap_angle
-from envs.worlds import World, clearance_grid, make_world
+from envs.angles import TWO_PI, wrap_pi
+from envs.grid import clearance_grid
+from envs.kinematics import Action, action_velocities, integrate
 
 
-from .planning import PlanResult, budget_exhausted, check_pose, check_positive, geometry, plan_cost
+from .planning import Budget, PlanResult, check_plan_args, geometry, plan_cost, start_and_goal
+from .arm_bfp import plan_arm  # noqa: F401  (the two-link arm on its Cspace torus)
 
-__all__ = ["REPULSION", "HEADING_WEIGHT", "plan"]
+__all__ = ["REPULSION", "HEADING_WEIGHT", "plan", "plan_arm", "main"]
 
 #: Metres of potential per metre of clearance missing below ``rho0`` (obstacles high).
 REPULSION = 2.0
@@ -58,22 +60,11 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, dt=0.1, speed=2.0, turn
     that conversion fails), ``cost`` the actions' cost (``inf`` without actions).
     """
     t0 = time.perf_counter()
-    if not isinstance(world, World):
-        world = make_world(world)
-    xy_res = check_positive(xy_res, "xy_res")
-    dt = check_positive(dt, "dt")
-    speed = check_positive(speed, "speed")
-    turn_rate = check_positive(turn_rate, "turn_rate")
-    sp = check_positive(switch_penalty, "switch_penalty", allow_zero=True)
-    tol_pos, tol_th = check_goal_tolerance(goal_tolerance)
-    if isinstance(max_expansions, bool) or not isinstance(max_expansions, (int, np.integer)) or max_expansions < 1:
-        raise ValueError(f"max_expansions: must be a positive integer, got {max_expansions!r}")
-    if time_limit is not None:
-        time_limit = check_positive(time_limit, "time_limit")
+    world, xy_res, dt, speed, turn_rate, sp, (tol_pos, tol_th), max_expansions, time_limit = check_plan_args(
+        world, xy_res, dt, speed, turn_rate, switch_penalty, goal_tolerance, max_expansions, time_limit)
     geo = geometry(world, footprint)
     checker = geo.checker
-    start = check_pose(start, "start", world, checker)
-    goal = check_pose(goal, "goal", world, checker, need_heading=tol_th is not None)
+    start, goal = start_and_goal(geo, start, goal, tol_th)
 
     def done(success, poses, expansions, reason="", actions=(), **info):
         cost = plan_cost(actions, dt, sp) if len(actions) else (0.0 if success and len(poses) == 1 else math.inf)
@@ -82,7 +73,7 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, dt=0.1, speed=2.0, turn
     def at_goal(x, y, th):
         if math.hypot(x - goal[0], y - goal[1]) > tol_pos - 1e-9:
             return False
-        return tol_th is None or abs(wrap_angle(th - goal[2])) <= tol_th - 1e-9
+        return tol_th is None or abs(wrap_pi(th - goal[2])) <= tol_th - 1e-9
 
     if at_goal(*start):
         return done(True, start[None], 0)
@@ -94,19 +85,19 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, dt=0.1, speed=2.0, turn
     xmin, ymin = world.bounds[:2]
     xs = xmin + xy_res * np.arange(nx)
     ys = ymin + xy_res * np.arange(ny)
-    _, _, clr = clearance_grid(world, xy_res)
+    clr = clearance_grid(world, xy_res).values
     rho0 = geo.footprint.circumscribed_radius + 3 * xy_res
     U = D + REPULSION * np.maximum(0.0, rho0 - clr)
     dth = turn_rate * dt
-    n_th = max(1, int(round(_TWO_PI / dth))) if abs(_TWO_PI / dth - round(_TWO_PI / dth)) < 1e-6 else None
+    n_th = max(1, int(round(TWO_PI / dth))) if abs(TWO_PI / dth - round(TWO_PI / dth)) < 1e-6 else None
 
     def heading(k):
-        return float(wrap_angle(start[2] + k * dth))
+        return wrap_pi(start[2] + k * dth)
 
     def potential(ix, iy, k):
         u = U[iy, ix]
         if tol_th is not None:
-            u += HEADING_WEIGHT * abs(wrap_angle(heading(k) - goal[2]))
+            u += HEADING_WEIGHT * abs(wrap_pi(heading(k) - goal[2]))
         return float(u)
 
     ix0 = int(np.clip(round((start[0] - xmin) / xy_res), 0, nx - 1))
@@ -123,8 +114,7 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, dt=0.1, speed=2.0, turn
     visited = {(ix0, iy0, 0): None}
     heap = [(potential(ix0, iy0, 0), 0, (ix0, iy0, 0))]
     tie = 1
-    expansions = 0
-    reason = "open list exhausted: the goal is unreachable on this grid"
+    budget = Budget(max_expansions, time_limit, t0)
     found = None
     while heap:
         _, _, c = heapq.heappop(heap)
@@ -132,10 +122,7 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, dt=0.1, speed=2.0, turn
         if at_goal(xs[ix], ys[iy], heading(k)):
             found = c
             break
-        expansions += 1
-        stop = budget_exhausted(expansions, max_expansions, time_limit, t0)
-        if stop:
-            reason = stop
+        if budget.spent():
             break
         nbrs = []
         for jx, jy, kk in ((ix + 1, iy, k), (ix - 1, iy, k), (ix, iy + 1, k), (ix, iy - 1, k),
@@ -151,7 +138,8 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, dt=0.1, speed=2.0, turn
                 heapq.heappush(heap, (potential(*nb), tie, nb))
                 tie += 1
     if found is None:
-        return done(False, np.zeros((0, 3)), expansions, reason)
+        return done(False, np.zeros((0, 3)), budget.expansions,
+                    budget.reason or "open list exhausted: the goal is unreachable on this grid")
     cells = []
     c = found
     while c is not None:
@@ -165,10 +153,8 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, dt=0.1, speed=2.0, turn
         if actions:
             break
     info = {"actions_reason": why} if why else {}
-    return done(True, poses, expansions, "", actions, **info)
+    return done(True, poses, budget.expansions, "", actions, **info)
 
-
-_TWO_PI = 2.0 * math.pi
 
 
 def _to_actions(poses, goal, checker, at_goal, speed, turn_rate, dt, tolerance):
@@ -191,9 +177,9 @@ def _to_actions(poses, goal, checker, at_goal, speed, turn_rate, dt, tolerance):
         return True
 
     def turn_to(target):
-        err = float(wrap_angle(target - pose[2]))
+        err = wrap_pi(target - pose[2])
         for _ in range(int(round(abs(err) / dth))):
-            if not do(2 if err > 0 else 3):
+            if not do(Action.CCW if err > 0 else Action.CW):
                 return False
         return True
 
@@ -203,11 +189,11 @@ def _to_actions(poses, goal, checker, at_goal, speed, turn_rate, dt, tolerance):
         if n == 0:
             continue
         bearing = math.atan2(p[1] - pose[1], p[0] - pose[0])
-        fwd = abs(wrap_angle(bearing - pose[2])) <= math.pi / 2
+        fwd = abs(wrap_pi(bearing - pose[2])) <= math.pi / 2
         if not turn_to(bearing if fwd else bearing + math.pi):
             return [], "a turn of the unicycle conversion collides"
         for _ in range(n):
-            if not do(0 if fwd else 1):
+            if not do(Action.FWD if fwd else Action.REV):
                 return [], "a translation of the unicycle conversion collides"
     if not at_goal(*pose) and goal is not None:
         if not turn_to(goal[2]):
@@ -215,3 +201,15 @@ def _to_actions(poses, goal, checker, at_goal, speed, turn_rate, dt, tolerance):
     if not at_goal(*pose):
         return [], "the unicycle conversion misses the goal tolerance"
     return actions, ""
+
+
+def main(argv=None) -> int:
+    """``python -m baselines.bfp --arm --world NAME --plot out.png``: the two-link arm's plan
+    on its Cspace torus, drawn beside the workspace (``baselines.arm_bfp.run_arm``)."""
+    from .arm_bfp import build_arm_parser, run_arm
+
+    return run_arm(build_arm_parser().parse_args(argv))
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

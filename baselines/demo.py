@@ -53,26 +53,23 @@ def roll_oracle(episodes: int = 5) -> None:
     import gymnasium as gym
 
     import envs  # noqa: F401
+    from baselines.episodes import run_episode
     from baselines.goldberg import GoldbergPolicy
 
     print("== Goldberg's plan played in PushOrient-v0 (random parts, continuous actions)")
     env = gym.make("PushOrient-v0", part="random")
     policy = GoldbergPolicy(env)
     for seed in range(episodes):
-        obs, info = env.reset(seed=seed)
-        policy.reset(obs, info)
-        done = False
-        while not done:
-            obs, _, terminated, truncated, info = env.step(policy.act(obs, info))
-            done = terminated or truncated
-        print(f"  seed {seed}: {len(env.unwrapped.part)}-gon, success={info['is_success']}, "
-              f"pushes={info['pushes']} (optimal {info['optimal_pushes']})")
+        ep = run_episode(env, policy, seed)
+        print(f"  seed {seed}: {len(env.unwrapped.part)}-gon, success={ep['success']}, "
+              f"pushes={ep['pushes']} (optimal {ep['optimal_pushes']})")
     env.close()
 
 
 def compare_one(title: str, env_id: str, agents, episodes: int, out: Path, gif: bool) -> bool:
-    from baselines.compare import markdown_table, run_comparison, write_outputs
+    from baselines.compare import run_comparison, write_outputs
     from baselines.policies import load_run_config
+    from baselines.summary import markdown_table
 
     present = [a for a in agents if (PRETRAINED / a / "model.zip").is_file()]
     if not present:

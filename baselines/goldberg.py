@@ -23,7 +23,26 @@ last index with ``s_j - s_k < tau``: an O(n log n) search per width, so O(n^2 lo
 
 ``GoldbergPolicy`` plays the plan inside ``PushOrient-v0``. With discrete actions it takes,
 for each push, a grid angle inside that push's slack; where the grid cannot realise the plan
-it falls back to a breadth-first search over grid angles on the exact belief.
+it plays the shortest grid plan (``envs.optimal_plans.shortest_grid_plan``, a breadth-first
+search on the exact belief), and where no plan orients the part it says so
+(``result.success`` False) instead of raising.
+
+>>> import numpy as np
+>>> from baselines.goldberg import GoldbergPolicy, plan
+>>> from envs.parts import PARTS
+>>> p = plan(PARTS["right-triangle"])     # the 3-4-5 triangle takes three pushes
+>>> len(p), np.degrees(p.angles).round(1).tolist()
+(3, [0.0, 171.3, 101.3])
+>>> import gymnasium as gym, envs
+>>> env = gym.make("PushOrient-v0", part="right-triangle", action_type="discrete")
+>>> policy = GoldbergPolicy(env)
+>>> obs, info = env.reset(seed=0)
+>>> policy.reset(obs, info)
+>>> terminated = False
+>>> while not terminated:
+...     obs, reward, terminated, truncated, info = env.step(policy.act(obs, info))
+>>> info["is_success"], info["pushes"], info["optimal_pushes"], policy.result.method
+(True, 3, 3, 'goldberg')
 
 Run ``python -m baselines.goldberg --part pentagon --mode push --plot plan.png`` to print a
 plan and draw the radius function, the push function and the interval sequence.
@@ -38,17 +57,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from envs.orienting import (
-    TWO_PI,
-    Belief,
-    TransferFunction,
-    goldberg_widths,
-    transfer_function,
-    wrap_angle,
-)
-from envs.orienting import _STRICT, _windows
+from envs.angles import TWO_PI, wrap_2pi
+from envs.belief import Belief
+from envs.optimal_plans import goldberg_widths, shortest_grid_plan
+from envs.transfer import WIDTH_MARGIN, TransferFunction, transfer_function
 
-__all__ = ["Plan", "GridPlan", "plan", "goldberg_widths", "slack", "grid_plan", "GoldbergPolicy"]
+__all__ = ["Plan", "GridPlan", "plan", "plan_for", "goldberg_widths", "slack", "grid_plan", "GoldbergPolicy"]
 
 @dataclass(frozen=True)
 class Plan:
@@ -91,9 +105,9 @@ def slack(F: TransferFunction, belief: Belief, tau: float) -> list[tuple[float, 
     T = F.period
     reps = int(round(TWO_PI / T))
     out = []
-    for _, _, start, end in _windows(F, tau if tau > 0 else 2 * _STRICT):
+    for _, _, start, end in F.windows(tau if tau > 0 else 2 * WIDTH_MARGIN):
         length = end - W - start
-        if length > _STRICT:
+        if length > WIDTH_MARGIN:
             for i in range(reps):
                 s = (start + c + i * T) % TWO_PI
                 out.append((s, s + length))
@@ -147,11 +161,13 @@ def plan_for(F: TransferFunction) -> Plan:
 
 @dataclass(frozen=True)
 class GridPlan:
-    """A plan over grid angles ``alpha = 2*pi*k/n_angles``.
+    """A plan over grid angles ``alpha = 2*pi*k/n_angles`` (or Box actions, for continuous play).
 
     ``method`` is ``"goldberg"`` when every push of Goldberg's plan had a grid angle inside its
-    slack (then ``optimal`` is True), or ``"bfs"`` when the grid could not realise it and a
-    breadth-first search over grid angles on the exact belief found the plan.
+    slack (then ``optimal`` is True), ``"bfs"`` when the grid could not realise it and the
+    shortest grid plan (``envs.optimal_plans.shortest_grid_plan``) was taken, or ``"none"``
+    when no plan orients the part (``success`` False, ``reason`` says why, ``actions`` empty).
+    ``optimal_length`` is Goldberg's plan length (0 when it could not be computed).
     """
 
     actions: list  # grid indices (discrete) or Box actions (continuous)
@@ -159,17 +175,22 @@ class GridPlan:
     method: str
     optimal: bool
     optimal_length: int
+    success: bool = True
+    reason: str = ""
 
 
 def _in_intervals(a: np.ndarray, intervals) -> np.ndarray:
     inside = np.zeros(len(a), dtype=bool)
     for lo, hi in intervals:
-        inside |= wrap_angle(a - lo) < hi - lo
+        inside |= wrap_2pi(a - lo) < hi - lo
     return inside
 
 
 def grid_plan(F: TransferFunction, n_angles: int, max_pushes: int = 20) -> GridPlan:
-    """Realise Goldberg's plan with grid angles, or find the shortest grid plan by BFS."""
+    """Realise Goldberg's plan with grid angles, or take the shortest grid plan.
+
+    Never raises for a part: where no plan of at most ``max_pushes`` grid pushes orients it,
+    the result has ``success=False`` and a ``reason``."""
     widths = goldberg_widths(F)
     n = len(widths)
     grid = TWO_PI * np.arange(n_angles) / n_angles
@@ -182,55 +203,19 @@ def grid_plan(F: TransferFunction, n_angles: int, max_pushes: int = 20) -> GridP
         if len(ok) == 0:
             break
         # the grid angle deepest inside its slack interval: the most robust choice
-        depth = np.array([max(min(wrap_angle(grid[k] - lo), hi - lo - wrap_angle(grid[k] - lo))
-                              for lo, hi in intervals if wrap_angle(grid[k] - lo) < hi - lo) for k in ok])
+        depth = np.array([max(min(wrap_2pi(grid[k] - lo), hi - lo - wrap_2pi(grid[k] - lo))
+                              for lo, hi in intervals if wrap_2pi(grid[k] - lo) < hi - lo) for k in ok])
         k = int(ok[np.argmax(depth)])
         actions.append(k)
         belief = belief.push(F, grid[k])
     else:
         if belief.is_oriented():
             return GridPlan(actions, grid[actions], "goldberg", True, n)
-    actions = _bfs(F, grid, max_pushes)
+    actions = shortest_grid_plan(F, n_angles, max_pushes)
+    if actions is None:
+        return GridPlan([], np.zeros(0), "none", False, n, success=False,
+                        reason=f"no plan of at most {max_pushes} pushes on {n_angles} directions orients the part")
     return GridPlan(actions, grid[actions], "bfs", len(actions) == n, n)
-
-
-def _bfs(F: TransferFunction, grid: np.ndarray, max_pushes: int) -> list[int]:
-    """Shortest sequence of grid pushes that orients the part, on the exact belief.
-
-    Beliefs are compared modulo the period, rounded to 1e-9 rad. After the first push every
-    belief is a rotated set of consecutive stable orientations, so few distinct ones arise.
-    """
-    step = grid[1] - grid[0] if len(grid) > 1 else TWO_PI
-
-    def key(b: Belief):
-        # Every reachable belief is a grid rotation of a set of stable orientations, and a
-        # push's effect commutes with rotating both belief and push, so beliefs that differ
-        # by a grid rotation are one search state: key = shape (circular gaps from a
-        # canonical start) + the start's offset from the grid.
-        c = b.classes()
-        gaps = np.diff(np.append(c, c[0] + F.period))
-        rots = [tuple(np.round(np.roll(gaps, -i), 7)) for i in range(len(c))]
-        i = min(range(len(c)), key=rots.__getitem__)
-        return rots[i], round(float(np.mod(c[i], step)), 6) % round(step, 6)
-
-    start = Belief.full(F).push(F, 0.0)
-    if start.is_oriented():
-        return [0]
-    frontier = deque([(start, [0])])
-    seen = {key(start)}
-    while frontier:
-        belief, acts = frontier.popleft()
-        if len(acts) >= max_pushes:
-            continue
-        for k, alpha in enumerate(grid):
-            nb = belief.push(F, alpha)
-            if nb.is_oriented():
-                return acts + [k]
-            kk = key(nb)
-            if kk not in seen:
-                seen.add(kk)
-                frontier.append((nb, acts + [k]))
-    raise RuntimeError(f"no plan of at most {max_pushes} grid pushes orients the part")
 
 
 # --------------------------------------------------------------------------- policy
@@ -239,10 +224,12 @@ def _bfs(F: TransferFunction, grid: np.ndarray, max_pushes: int) -> list[int]:
 class GoldbergPolicy:
     """Plays Goldberg's plan in ``PushOrient-v0`` (open loop: it never sees the orientation).
 
-    ``reset(obs, info)`` plans for the env's current part (its public ``part``, ``com`` and
-    ``mode``); ``act(obs, info)`` returns the next push as an element of the env's action
-    space. ``result`` describes the plan played: ``method`` ("goldberg" or "bfs"),
-    ``optimal`` and ``optimal_length``.
+    ``reset(obs, info)`` plans for the env's current part (its public ``transfer``,
+    ``action_type`` and ``n_angles``); ``act(obs, info)`` returns the next push as an element
+    of the env's action space. ``result`` (a ``GridPlan``) describes the plan played:
+    ``method`` ("goldberg", "bfs" or "none"), ``optimal``, ``optimal_length``, ``success`` and
+    ``reason``. It never raises for a part the env produced: where no plan orients the part
+    (``result.success`` False) it pushes along direction 0 until the episode ends.
     """
 
     def __init__(self, env):
@@ -254,15 +241,21 @@ class GoldbergPolicy:
     def reset(self, obs=None, info=None) -> None:
         u = self.env.unwrapped
         F = u.transfer
-        if u.action_type == "discrete":
-            self.result = grid_plan(F, u.n_angles)
-            self._actions = [int(a) for a in self.result.actions]
-        else:
-            p = plan_for(F)
-            # alpha = pi * a with a in [-1, 1]
-            a = np.mod(p.angles + np.pi, TWO_PI) - np.pi
-            self._actions = [np.array([x / np.pi], dtype=np.float32) for x in a]
-            self.result = GridPlan(list(self._actions), p.angles, "goldberg", True, len(p))
+        discrete = u.action_type == "discrete"
+        try:
+            if discrete:
+                self.result = grid_plan(F, u.n_angles)
+                self._actions = [int(a) for a in self.result.actions]
+            else:
+                p = plan_for(F)
+                # alpha = pi * a with a in [-1, 1]
+                a = np.mod(p.angles + np.pi, TWO_PI) - np.pi
+                self._actions = [np.array([x / np.pi], dtype=np.float32) for x in a]
+                self.result = GridPlan(list(self._actions), p.angles, "goldberg", True, len(p))
+        except RuntimeError as exc:  # a degenerate push function: no plan to play
+            self.result = GridPlan([], np.zeros(0), "none", False, 0, success=False, reason=str(exc))
+        if not self.result.success:
+            self._actions = [0 if discrete else np.zeros(1, dtype=np.float32)]
         self._i = 0
 
     def act(self, obs=None, info=None):

@@ -1,18 +1,23 @@
-"""Shared pieces of the NHUnicycle planners: the plan result type, argument checks, geometry caches.
+"""Shared pieces of the NHUnicycle planners: the plan result, argument checks, budgets, geometry.
 
 - :class:`PlanResult`: what ``baselines.nhp.plan`` and ``baselines.bfp.plan`` return.
-- :func:`check_pose`: the planners' refusal of a bad start or goal (``ValueError`` naming it).
+- :func:`check_plan_args`: the planners' common arguments, checked (``ValueError`` naming one),
+  and :func:`start_and_goal`: the start and goal poses checked against the footprint
+  (``envs.collision.check_pose``).
+- :class:`Budget`: the expansion and wall-clock budget of one best-first search.
 - :func:`geometry`: per (world, footprint) objects that several plans in one world share
   (the models' ``CollisionChecker``, the world's clearance grid, a disk cover of the
-  footprint for cheap conservative proofs that a motion is free, planner tables), cached
-  so that re-planning in the same world does not rebuild them.
+  footprint for cheap conservative proofs that a motion is free), kept in the world's
+  cache (``World.cached``) so that re-planning in the same world does not rebuild them.
+
+>>> plan_cost([0, 0, 2, 2, 0], dt=0.1, switch_penalty=1.0)  # 5 steps, 2 switches
+2.5
 """
 
 from __future__ import annotations
 
 import math
 import time
-import weakref
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -20,14 +25,13 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from envs.checks import check_positive
-from envs.unicycle import CollisionChecker, Footprint
-from envs.worlds import World, clearance_grid
+from envs.checks import check_goal_tolerance, check_int, check_positive
+from envs.collision import CLEARANCE_RES, CollisionChecker, check_pose, collision_checker
+from envs.footprint import Footprint
+from envs.grid import ClearanceGrid, clearance_grid
+from envs.worlds import World, make_world
 
-__all__ = ["PlanResult", "check_pose", "check_positive", "plan_cost", "geometry", "Geometry"]
-
-#: Resolution (m) of the clearance grid behind the conservative motion proofs.
-CLEARANCE_RES = 0.1
+__all__ = ["PlanResult", "plan_cost", "Budget", "check_plan_args", "start_and_goal", "geometry", "Geometry"]
 
 
 @dataclass
@@ -36,8 +40,8 @@ class PlanResult:
 
     Attributes:
         success: the plan reaches the goal region.
-        actions: (k,) int array in the env's numbering (0 fwd, 1 rev, 2 ccw, 3 cw); empty on
-            failure (BFP: empty when its cell path is not a unicycle action sequence).
+        actions: (k,) int array of ``envs.kinematics.Action`` numbers; empty on failure
+            (BFP: empty when its cell path is not a unicycle action sequence).
         poses: (k + 1, 3) poses ``(x, y, theta)`` from the start, one per action.
         cost: seconds: ``dt`` per step plus ``switch_penalty`` per action change
             (``inf`` on failure).
@@ -79,39 +83,47 @@ def plan_cost(actions, dt: float, switch_penalty: float) -> float:
     return float(len(a) * dt + switches * switch_penalty)
 
 
-def budget_exhausted(expansions: int, max_expansions: int, time_limit: float | None, t0: float) -> str | None:
-    """Why a best-first search must stop now (its reason), or None: the expansion budget, or
-    the wall-clock limit (read every 256 expansions, so the clock stays off the hot path)."""
-    if expansions >= max_expansions:
-        return f"max_expansions={max_expansions} reached"
-    if time_limit is not None and (expansions & 255) == 0 and time.perf_counter() - t0 > time_limit:
-        return f"time_limit={time_limit} s reached"
-    return None
+class Budget:
+    """The expansion and wall-clock budget of one best-first search, started at ``t0``.
 
-
-def check_pose(value: Any, name: str, world: World, checker: CollisionChecker,
-               need_heading: bool = True) -> np.ndarray:
-    """``value`` as a float (3,) pose, or ``ValueError`` naming ``name``.
-
-    Refused: not 3 numbers (2 allowed without ``need_heading``: the heading is then 0),
-    NaN or infinite, outside the world bounds, or a footprint that touches an obstacle or
-    a wall there.
+    ``spent()`` counts one expansion and says whether the search must stop now;
+    ``reason`` then says why. The clock is read every 256 expansions, off the hot path.
     """
-    try:
-        p = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected (x, y, theta), got {value!r}") from None
-    if p.shape == (2,) and not need_heading:
-        p = np.append(p, 0.0)
-    if p.shape != (3,):
-        raise ValueError(f"{name}: expected (x, y, theta), got {value!r}")
-    if not np.all(np.isfinite(p)):
-        raise ValueError(f"{name}: must be finite, got {p.tolist()}")
-    if not world.in_bounds(p[0], p[1]):
-        raise ValueError(f"{name}: {p[:2].tolist()} is out of the world bounds {world.bounds}")
-    if not checker.pose_free(p):
-        raise ValueError(f"{name}: the footprint at {p.tolist()} is in collision")
-    return p
+
+    __slots__ = ("max_expansions", "time_limit", "t0", "expansions", "reason")
+
+    def __init__(self, max_expansions: int, time_limit: float | None, t0: float):
+        self.max_expansions, self.time_limit, self.t0 = max_expansions, time_limit, t0
+        self.expansions = 0
+        self.reason = ""
+
+    def spent(self) -> bool:
+        self.expansions += 1
+        if self.expansions >= self.max_expansions:
+            self.reason = f"max_expansions={self.max_expansions} reached"
+        elif (self.time_limit is not None and (self.expansions & 255) == 0
+              and time.perf_counter() - self.t0 > self.time_limit):
+            self.reason = f"time_limit={self.time_limit} s reached"
+        return bool(self.reason)
+
+
+def check_plan_args(world: Any, xy_res: Any, dt: Any, speed: Any, turn_rate: Any, switch_penalty: Any,
+                    goal_tolerance: Any, max_expansions: Any, time_limit: Any) -> tuple:
+    """The planners' common arguments, checked: ``(world, xy_res, dt, speed, turn_rate,
+    switch_penalty, (tol_pos, tol_th), max_expansions, time_limit)``."""
+    if not isinstance(world, World):
+        world = make_world(world)
+    return (world, check_positive(xy_res, "xy_res"), check_positive(dt, "dt"), check_positive(speed, "speed"),
+            check_positive(turn_rate, "turn_rate"),
+            check_positive(switch_penalty, "switch_penalty", allow_zero=True),
+            check_goal_tolerance(goal_tolerance), check_int(max_expansions, "max_expansions", minimum=1),
+            None if time_limit is None else check_positive(time_limit, "time_limit"))
+
+
+def start_and_goal(geo: "Geometry", start: Any, goal: Any, heading_tolerance: float | None):
+    """The start and goal as (3,) float poses, or ``ValueError`` naming the bad one (see ``check_pose``)."""
+    return (check_pose(start, "start", geo.checker),
+            check_pose(goal, "goal", geo.checker, need_heading=heading_tolerance is not None))
 
 
 def _disk_cover(fp: Footprint, max_disks: int = 4) -> tuple[np.ndarray, np.ndarray]:
@@ -148,57 +160,26 @@ class Geometry:
     """Per (world, footprint) objects shared by all plans in that world (see :func:`geometry`).
 
     Attributes: ``world``, ``footprint`` (Footprint), ``checker`` (the models'
-    ``CollisionChecker``), ``clearance`` (list of rows: clearance of grid nodes spaced
-    ``res``, from ``envs.worlds.clearance_grid``), ``res``, ``nx``, ``ny``, ``disk_centres``
-    and ``disk_radius`` (a disk cover of the footprint; one radius, the largest), ``cache``
-    (goal-independent tables the planners build once per world).
+    ``CollisionChecker``), ``clearance`` (the world's
+    :class:`~envs.grid.ClearanceGrid` at ``CLEARANCE_RES``), ``disk_centres`` and
+    ``disk_radius`` (a disk cover of the footprint; one radius, the largest),
+    ``disk_reach`` (the farthest disk centre from the reference point).
     """
 
     def __init__(self, world: World, footprint: Footprint):
         self.world = world
         self.footprint = footprint
-        self.checker = CollisionChecker(world, footprint)
-        self.res = CLEARANCE_RES
-        xs, ys, c = clearance_grid(world, self.res)
-        self.nx, self.ny = len(xs), len(ys)
-        self.clearance_array = c
-        self.clearance = c.tolist()  # python lists: the search indexes them one value at a time
+        self.checker: CollisionChecker = collision_checker(world, footprint)
+        self.clearance: ClearanceGrid = clearance_grid(world, CLEARANCE_RES)
         centres, radii = _disk_cover(footprint)
         self.disk_centres = [tuple(map(float, cc)) for cc in centres]
         self.disk_radius = float(radii.max())
         self.disk_reach = max(math.hypot(*cc) for cc in self.disk_centres)
-        #: goal-independent planner tables (e.g. NHP's lattice graph), keyed by their parameters
-        self.cache: dict = {}
-
-    def clearance_lb(self, x: float, y: float) -> float:
-        """A lower bound on the clearance at (x, y): nearest node's minus the distance to it."""
-        xmin, ymin = self.world.bounds[0], self.world.bounds[1]
-        fx, fy = (x - xmin) / self.res, (y - ymin) / self.res
-        ix, iy = int(fx + 0.5), int(fy + 0.5)
-        if not (0 <= ix < self.nx and 0 <= iy < self.ny) or fx < -0.5 or fy < -0.5:
-            return -math.inf
-        return self.clearance[iy][ix] - math.hypot(fx - ix, fy - iy) * self.res
-
-
-_CACHE: "list[tuple[weakref.ref, Any, Geometry]]" = []
-_CACHE_SIZE = 8
 
 
 def geometry(world: World, footprint: Any) -> Geometry:
-    """The cached :class:`Geometry` of ``world`` and ``footprint`` (built on first use).
-
-    Keyed on the world object's identity (worlds are not hashable) and the footprint's
-    spec; the most recent ``_CACHE_SIZE`` pairs are kept.
-    """
+    """The :class:`Geometry` of ``world`` and ``footprint``, built on first use and kept in the world's cache."""
     if not isinstance(world, World):
         raise ValueError(f"world: expected an envs.worlds.World, got {type(world).__name__}")
     fp = Footprint.from_spec(footprint)
-    spec = fp.to_spec()
-    for i, (ref, key, geo) in enumerate(_CACHE):
-        if ref() is world and key == spec:
-            _CACHE.append(_CACHE.pop(i))
-            return geo
-    geo = Geometry(world, fp)
-    _CACHE.append((weakref.ref(world), spec, geo))
-    del _CACHE[:-_CACHE_SIZE]
-    return geo
+    return world.cached(("planner_geometry", fp.key), lambda: Geometry(world, fp))

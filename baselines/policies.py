@@ -12,25 +12,54 @@ deterministic=True) -> (action, None)`` for SB3-style callers.
   (then it samples, reseeded each episode).
 - ``RandomPolicy(env, seed)``: uniform actions, reseeded at each reset so runs repeat.
 - ``oracle_for(env)``: the env's oracle planner by env id (``ORACLES``).
-- ``make_policy(spec, env)``: ``"oracle"``, ``"random"`` or ``"ppo=PATH"``.
+- ``make_policy(spec, env)``: a ``--policies`` item, ``KIND`` or ``KIND=ARG``, built by the
+  kind's entry of ``POLICY_KINDS`` (``oracle``, ``random``, ``ppo=PATH``).
+
+A new kind of policy is one entry of ``POLICY_KINDS``: a ``PolicyKind`` whose ``build``
+is a callable ``build(env, seed, arg) -> policy`` or its ``"module:function"`` path
+(imported when first used)::
+
+    POLICY_KINDS["greedy"] = PolicyKind(build="baselines.greedy:greedy_policy")
+
+Example::
+
+    >>> parse_policy_spec("ppo=training/pretrained/push_orient_pentagon")
+    ('ppo', 'training/pretrained/push_orient_pentagon')
+    >>> policy_label("ppo=training/pretrained/push_orient_pentagon/")
+    'ppo:push_orient_pentagon'
+    >>> parse_policy_spec("greedy=3")
+    Traceback (most recent call last):
+    ...
+    ValueError: --policies: unknown policy 'greedy=3'; use oracle, random or ppo=PATH
 """
 
 from __future__ import annotations
 
 import importlib
 import json
-import pickle
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-__all__ = ["ORACLES", "PPOPolicy", "RandomPolicy", "oracle_for", "make_policy", "load_run_config", "env_id_of"]
+__all__ = ["ORACLES", "POLICY_KINDS", "PolicyKind", "PPOPolicy", "RandomPolicy", "oracle_for", "make_policy",
+           "parse_policy_spec", "policy_label", "policy_names", "load_run_config", "load_attr", "env_id_of"]
 
 # env id -> "module:Class" of its oracle planner policy.
 ORACLES = {
     "PushOrient-v0": "baselines.goldberg:GoldbergPolicy",
     "NHUnicycle-v0": "baselines.nhp:NHPPolicy",
 }
+
+
+def load_attr(path: str, what: str):
+    """``"module:attr"`` -> the attribute; ImportError naming ``what`` if it cannot be imported."""
+    module, attr = path.split(":")
+    try:
+        return getattr(importlib.import_module(module), attr)
+    except ImportError as exc:
+        raise ImportError(f"{what} ({path}) cannot be imported: {exc}") from exc
 
 
 def env_id_of(env) -> str:
@@ -86,16 +115,24 @@ class PPOPolicy:
         folder, model_path = _run_dir(path)
         config = load_run_config(folder)
         model = PPO.load(str(model_path), device="cpu")
-        norm = None
-        vn = folder / "vecnormalize.pkl"
-        if vn.is_file():
-            # A VecNormalize pickles without its venv; normalize_obs needs only the stats.
-            with open(vn, "rb") as f:
-                norm = pickle.load(f)
-            norm.training = False
         if deterministic is None:
             deterministic = bool(config.get("deterministic", True))
-        return cls(model, config, norm, name=folder.name, deterministic=deterministic, seed=seed)
+        policy = cls(model, config, None, name=folder.name, deterministic=deterministic, seed=seed)
+        if (folder / "vecnormalize.pkl").is_file():
+            policy.obs_normalizer = policy._load_normalizer(folder / "vecnormalize.pkl")
+        return policy
+
+    def _load_normalizer(self, path: Path):
+        """The saved VecNormalize statistics, frozen, on a vector env of the agent's own env
+        (``VecNormalize.load`` checks the statistics' shapes against it)."""
+        from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+        venv = DummyVecEnv([self.make_env])
+        norm = VecNormalize.load(str(path), venv)
+        norm.training = False
+        norm.norm_reward = False
+        venv.close()  # normalize_obs needs only the statistics
+        return norm
 
     @property
     def env_id(self) -> str:
@@ -171,23 +208,83 @@ def oracle_for(env):
     env_id = env_id_of(env)
     if env_id not in ORACLES:
         raise ValueError(f"oracle: no oracle for {env_id!r}; known: {sorted(ORACLES)}")
-    module, cls = ORACLES[env_id].split(":")
-    try:
-        mod = importlib.import_module(module)
-    except ImportError as exc:
-        raise ImportError(f"oracle: the {env_id} oracle ({ORACLES[env_id]}) cannot be imported: {exc}") from exc
-    return getattr(mod, cls)(env)
+    return load_attr(ORACLES[env_id], f"oracle: the {env_id} oracle")(env)
+
+
+def _build_ppo(env, seed: int, path: str) -> PPOPolicy:
+    policy = PPOPolicy.load(path, seed=seed)
+    policy.check_env(env)
+    return policy
+
+
+@dataclass(frozen=True)
+class PolicyKind:
+    """One kind of ``--policies`` item, ``KIND`` or ``KIND=ARG``.
+
+    - ``build``: ``build(env, seed, arg) -> policy`` (``arg`` None for a kind without one),
+      or its ``"module:function"`` path.
+    - ``arg``: the metavar of ``=ARG`` (``"PATH"``), or None for a kind that takes none.
+    - ``label``: ``label(arg) -> str``, the policy's name in the results (default the kind).
+    - ``run_config``: ``run_config(arg) -> dict`` with the ``env_id`` and ``env_kwargs`` the
+      policy was made for (a learned agent's ``config.json``): the comparison checks the
+      env id and, without ``--env-kwargs``, takes the first such policy's kwargs.
+    - ``colour``: its bar's colour in ``success.png``.
+    """
+
+    build: Callable | str
+    arg: str | None = None
+    label: Callable[[str], str] | None = None
+    run_config: Callable[[str], dict] | None = None
+    colour: str = "tab:blue"
+
+    def usage(self, kind: str) -> str:
+        return kind if self.arg is None else f"{kind}={self.arg}"
+
+
+POLICY_KINDS: dict[str, PolicyKind] = {
+    "oracle": PolicyKind(build=lambda env, seed, arg: oracle_for(env), colour="tab:green"),
+    "random": PolicyKind(build=lambda env, seed, arg: RandomPolicy(env, seed), colour="tab:gray"),
+    "ppo": PolicyKind(build=_build_ppo, arg="PATH", label=lambda path: f"ppo:{Path(path.rstrip('/')).name}",
+                      run_config=load_run_config),
+}
+
+
+def _usage() -> str:
+    items = [k.usage(name) for name, k in POLICY_KINDS.items()]
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " or " + items[-1]
+
+
+def parse_policy_spec(spec: str) -> tuple[str, str | None]:
+    """``"KIND"`` or ``"KIND=ARG"`` -> ``(kind, arg)``; ValueError naming ``--policies`` if bad."""
+    spec = spec.strip()
+    kind, sep, arg = spec.partition("=")
+    entry = POLICY_KINDS.get(kind)
+    if entry is None or (entry.arg is None) != (not sep):
+        raise ValueError(f"--policies: unknown policy {spec!r}; use {_usage()}")
+    return kind, (arg if sep else None)
+
+
+def policy_label(spec: str) -> str:
+    """The name of a ``--policies`` item in the results (``ppo:FOLDER`` for ``ppo=PATH``)."""
+    kind, arg = parse_policy_spec(spec)
+    entry = POLICY_KINDS[kind]
+    return entry.label(arg) if entry.label is not None else kind
+
+
+def policy_names(specs: list[str]) -> list[str]:
+    """Labels of ``specs``, a repeated one numbered (``ppo:tiny``, ``ppo:tiny#2``)."""
+    names, seen = [], {}
+    for s in specs:
+        base = policy_label(s)
+        seen[base] = seen.get(base, 0) + 1
+        names.append(base if seen[base] == 1 else f"{base}#{seen[base]}")
+    return names
 
 
 def make_policy(spec: str, env, seed: int = 0):
-    """Build a policy from a ``--policies`` item: ``oracle``, ``random`` or ``ppo=PATH``."""
-    spec = spec.strip()
-    if spec == "oracle":
-        return oracle_for(env)
-    if spec == "random":
-        return RandomPolicy(env, seed)
-    if spec.startswith("ppo="):
-        policy = PPOPolicy.load(spec[4:], seed=seed)
-        policy.check_env(env)
-        return policy
-    raise ValueError(f"--policies: unknown policy {spec!r}; use oracle, random or ppo=PATH")
+    """Build a policy from a ``--policies`` item (``oracle``, ``random``, ``ppo=PATH``, ...)."""
+    kind, arg = parse_policy_spec(spec)
+    build = POLICY_KINDS[kind].build
+    if isinstance(build, str):
+        build = load_attr(build, f"--policies: {kind}")
+    return build(env, seed, arg)

@@ -28,10 +28,15 @@ disk about the reference point goes wherever the footprint goes, so the referenc
 stays in the disk's free space. Only the bitangent condition (a shortest path turns around
 a vertex, never bends in free space) prunes edges before the exact shapely tests.
 
-Example::
+Example (around the square's corners, or straight where nothing is in the way)::
 
-    >>> from baselines.visibility import shortest_path
-    >>> length, points = shortest_path(world, (0.5, 0.5), (9.5, 9.5), radius=0.15)
+    >>> from envs.worlds import World
+    >>> world = World((0, 0, 10, 10), [[(4, 4), (6, 4), (6, 6), (4, 6)]])
+    >>> length, points = shortest_path(world, (5, 1), (5, 9))
+    >>> round(length, 4), points.tolist()[1:3]
+    (8.3246, [[6.0, 4.0], [6.0, 6.0]])
+    >>> shortest_path(world, (1, 1), (1, 9), radius=0.15)[0]
+    8.0
 """
 
 from __future__ import annotations

@@ -19,7 +19,7 @@ import time
 import gymnasium as gym
 
 import envs  # noqa: F401  (registers NHUnicycle-v0)
-from envs.worlds import HAVE_NUMBA
+from envs.jit import HAVE_NUMBA
 
 GOAL_RATIO = 0.5
 

@@ -25,7 +25,7 @@ import envs  # noqa: F401
 from baselines import bfp, nhp
 from baselines.visibility import shortest_path
 from benchmarks.common import best_of, cartpole_steps_per_second
-from envs.unicycle import Footprint
+from envs.footprint import Footprint
 from envs.worlds import WORLDS
 
 HARD = {

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["check_positive", "check_int", "check_goal_tolerance"]
+__all__ = ["check_positive", "check_int", "check_choice", "check_goal_tolerance"]
 
 
 def check_positive(value: Any, name: str, allow_zero: bool = False) -> float:
@@ -20,7 +20,7 @@ def check_positive(value: Any, name: str, allow_zero: bool = False) -> float:
         raise ValueError(f"{name}: expected a number, got {value!r}")
     try:
         f = float(value)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):  # OverflowError: an int beyond float range
         raise ValueError(f"{name}: expected a number, got {value!r}") from None
     if not math.isfinite(f) or f < 0 or (f == 0 and not allow_zero):
         kind = "non-negative" if allow_zero else "positive"
@@ -39,6 +39,16 @@ def check_int(value: Any, name: str, minimum: int | None = None) -> int:
     value = int(value)
     if minimum is not None and value < minimum:
         raise ValueError(f"{name}: must be an integer >= {minimum}, got {value!r}")
+    return value
+
+
+def check_choice(value: Any, name: str, choices) -> str:
+    """``value`` if it is one of the strings ``choices``, else ``ValueError`` naming it.
+
+    Tested as a string first, so an array or a list gets the message, not numpy's
+    "truth value of an array is ambiguous"."""
+    if not (isinstance(value, str) and value in choices):
+        raise ValueError(f"{name} must be one of {tuple(choices)}, got {value!r}")
     return value
 
 

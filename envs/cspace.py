@@ -15,6 +15,11 @@ half-planes ``n . q <= h_B(n) + h_{-A}(n)`` over the facet normals of ``B`` and 
 (support functions add under Minkowski sums). The largest violated half-plane,
 ``separation``, is the separating-axis test and a lower bound on the distance from ``q``
 to ``K``: negative or zero exactly when ``q`` is in the Cspace obstacle.
+
+>>> square = [(0, 0), (1, 0), (1, 1), (0, 1)]
+>>> k = minkowski_difference(square, [(-0.5, -0.5), (0.5, -0.5), (0.5, 0.5), (-0.5, 0.5)])
+>>> k.min(axis=0).tolist(), k.max(axis=0).tolist()  # the square grown by the robot's half-widths
+([-0.5, -0.5], [1.5, 1.5])
 """
 
 from __future__ import annotations

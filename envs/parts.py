@@ -1,4 +1,4 @@
-"""A library of named planar parts and a generator of random simple polygons.
+"""Planar parts: what a valid part is, a library of named parts, and random simple polygons.
 
 Every part is an ``(n, 2)`` array of vertices in the part frame (CCW), in the conventions of
 ``envs.orienting``. The named parts are the lecture's and Goldberg's usual examples; their
@@ -9,10 +9,17 @@ right-triangle 3.
 from __future__ import annotations
 
 import numpy as np
+import shapely
+from shapely.geometry import Polygon
+
+from envs.angles import TWO_PI
+from envs.geometry import validate_polygon
+
+__all__ = ["PARTS", "validate_part", "random_part"]
 
 
 def _regular(n: int, radius: float = 1.0, phase: float = 0.0) -> np.ndarray:
-    a = phase + 2.0 * np.pi * np.arange(n) / n
+    a = phase + TWO_PI * np.arange(n) / n
     return np.column_stack([radius * np.cos(a), radius * np.sin(a)])
 
 
@@ -30,6 +37,33 @@ PARTS: dict[str, np.ndarray] = {
 }
 
 
+def validate_part(vertices, com=None, name: str = "vertices"):
+    """Check a part and return ``(vertices, com)`` as float arrays, vertices CCW.
+
+    Raises ``ValueError`` naming ``name`` (or ``com``) for fewer than 3 vertices, NaN/inf,
+    zero area or all collinear, self-intersection, a com that is not one finite ``(x, y)``
+    pair, or a com not strictly inside the hull. Repeated consecutive vertices (and a closing
+    repeat of the first) are dropped.
+    """
+    v = validate_polygon(vertices, name)
+    poly = Polygon(v)
+    if com is None:
+        return v, np.array(poly.centroid.coords[0], dtype=float)
+    try:
+        c = np.asarray(com, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"com must be an (x, y) pair, got {com!r}") from None
+    # the shape is checked as given: [[x, y]] is a slip, not a point
+    if c.shape != (2,) or not np.all(np.isfinite(c)):
+        raise ValueError(f"com must be a finite (x, y) pair, got {com!r}")
+    hull = poly.convex_hull
+    scale = float(np.max(np.ptp(v, axis=0)))
+    point = shapely.Point(c)
+    if not hull.contains(point) or hull.exterior.distance(point) <= 1e-12 * scale:
+        raise ValueError(f"com {tuple(c)} must lie strictly inside the part's convex hull")
+    return v, c
+
+
 def random_part(np_random: np.random.Generator, n_vertices: int | None = None,
                 min_vertices: int = 3, max_vertices: int = 10) -> np.ndarray:
     """A random simple polygon (CCW) drawn from ``np_random``.
@@ -45,10 +79,10 @@ def random_part(np_random: np.random.Generator, n_vertices: int | None = None,
         raise ValueError(f"n_vertices must be >= 3, got {n_vertices}")
     while True:
         gaps = np_random.uniform(0.3, 1.0, size=n_vertices)
-        gaps = gaps / gaps.sum() * 2.0 * np.pi
+        gaps = gaps / gaps.sum() * TWO_PI
         if gaps.max() >= 0.9 * np.pi or gaps.min() < 0.05:
             continue
-        angles = np_random.uniform(0.0, 2.0 * np.pi) + np.cumsum(gaps)
+        angles = np_random.uniform(0.0, TWO_PI) + np.cumsum(gaps)
         radii = np_random.uniform(0.4, 1.0, size=n_vertices)
         v = np.column_stack([radii * np.cos(angles), radii * np.sin(angles)])
         # reject slivers: a part must be a solid, pushable body

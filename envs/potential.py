@@ -22,8 +22,15 @@ Accuracy (what a heuristic may assume):
   more than a resolution. An A* that needs admissibility should use ``|p - goal|`` or
   scale the field down and report what that gives up.
 
-The graph of a (world, radius, resolution) is cached on the world, so a new goal costs one
-Dijkstra run (a few ms on a 10 m x 10 m world at 0.1 m).
+The graph of a (world, radius, resolution) is cached on the world, and so are the grid
+distances from each node a goal has used (one Dijkstra run the first time, a few ms on a
+10 m x 10 m world at 0.1 m), so a new goal costs a minimum over four cached rows
+(:func:`distance_fields` builds many at once, for the vector env's resets).
+
+>>> from envs.worlds import make_world
+>>> f = distance_field(make_world("empty"), (9.0, 5.0))
+>>> round(f(1.0, 5.0), 6), f(20.0, 5.0)  # straight along a grid axis; outside the bounds
+(8.0, inf)
 """
 
 from __future__ import annotations
@@ -35,10 +42,12 @@ import numpy as np
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from .unicycle import HAVE_NUMBA, _njit
-from .worlds import World, clearance_grid
+from .checks import check_positive
+from .grid import clearance_grid
+from .jit import njit
+from .worlds import World
 
-__all__ = ["GRID_METRIC_FACTOR", "DistanceField", "distance_field"]
+__all__ = ["GRID_METRIC_FACTOR", "DistanceField", "distance_field", "distance_fields", "field_at_kernel"]
 
 #: Worst-case ratio of the 16-connected grid metric to the Euclidean one: halfway between
 #: the two move directions farthest apart, (1, 0) and (2, 1), atan(1/2) = 26.6 degrees.
@@ -68,7 +77,6 @@ class DistanceField:
         self.goal = (float(goal[0]), float(goal[1]))
         self.radius = float(radius)
         self.bounds = bounds
-        self._rows = None  # nested lists for the pure-Python lookup, made on first use
         self._params = np.array([*self.origin, self.resolution, *bounds], dtype=float)
 
     def __call__(self, x, y):
@@ -95,42 +103,14 @@ class DistanceField:
         return out.reshape(xa.shape)
 
     def at(self, x: float, y: float) -> float:
-        """The field at one point (plain floats in and out)."""
-        if HAVE_NUMBA:
-            return _at_kernel(self.grid, self._params, float(x), float(y))
-        return self._at_python(float(x), float(y))
-
-    def _at_python(self, x: float, y: float) -> float:
-        # plain-float arithmetic: this is on the env's step path, where numpy's per-call
-        # overhead on four numbers costs more than the arithmetic
-        xmin, ymin, xmax, ymax = self.bounds
-        if not (xmin <= x <= xmax and ymin <= y <= ymax):
-            return math.inf
-        if self._rows is None:
-            self._rows = self.grid.tolist()  # indexing lists is several times faster than numpy scalars
-        g = self._rows
-        ny, nx = self.grid.shape
-        fx = (x - self.origin[0]) / self.resolution
-        fy = (y - self.origin[1]) / self.resolution
-        ix = min(max(int(fx), 0), nx - 2) if nx > 1 else 0
-        iy = min(max(int(fy), 0), ny - 2) if ny > 1 else 0
-        tx, ty = fx - ix, fy - iy
-        ix1, iy1 = min(ix + 1, nx - 1), min(iy + 1, ny - 1)
-        r0, r1 = g[iy], g[iy1]
-        d00, d10, d01, d11 = r0[ix], r0[ix1], r1[ix], r1[ix1]
-        if d00 < math.inf and d10 < math.inf and d01 < math.inf and d11 < math.inf:
-            return float((d00 * (1 - tx) + d10 * tx) * (1 - ty) + (d01 * (1 - tx) + d11 * tx) * ty)
-        r = self.resolution
-        best = math.inf
-        for d, cx, cy in ((d00, 0, 0), (d10, 1, 0), (d01, 0, 1), (d11, 1, 1)):
-            if d < math.inf:
-                best = min(best, float(d) + r * math.hypot(tx - cx, ty - cy))
-        return best
+        """The field at one point (plain floats in and out; a compiled call on the env's step path)."""
+        return field_at_kernel(self.grid, self._params, float(x), float(y))
 
 
-@_njit
-def _at_kernel(g, params, x, y):
-    """Compiled ``DistanceField._at_python`` (same arithmetic); params = ox, oy, res, bounds."""
+@njit
+def field_at_kernel(g, params, x, y):
+    """Bilinear where all four corners are reached, else the best free corner plus the distance
+    to it; params = ox, oy, res, bounds."""
     ox, oy, res, xmin, ymin, xmax, ymax = params[0], params[1], params[2], params[3], params[4], params[5], params[6]
     if not (xmin <= x <= xmax and ymin <= y <= ymax):
         return np.inf
@@ -157,13 +137,14 @@ def _at_kernel(g, params, x, y):
 
 
 def _grid_graph(world: World, radius: float, resolution: float):
-    """Cached (xs, ys, free mask, CSR arrays of the 8-connected free graph)."""
-    key = (float(radius), float(resolution))
-    cache = world.__dict__.setdefault("_graph_cache", {})
-    if key in cache:
-        return cache[key]
-    xs, ys, clear = clearance_grid(world, resolution)
-    free = clear > radius
+    """(xs, ys, free mask, CSR graph of the 16-connected free nodes), cached on the world."""
+    return world.cached(("distance_graph", float(radius), float(resolution)),
+                        lambda: _build_grid_graph(world, radius, resolution))
+
+
+def _build_grid_graph(world: World, radius: float, resolution: float):
+    grid = clearance_grid(world, resolution)
+    xs, ys, free = grid.xs, grid.ys, grid.values > radius
     ny, nx = free.shape
     idx = np.arange(nx * ny).reshape(ny, nx)
     rows, cols, wts = [], [], []
@@ -190,13 +171,48 @@ def _grid_graph(world: World, radius: float, resolution: float):
     n = nx * ny
     g = csr_matrix((np.concatenate([w, w]), (np.concatenate([r, c]), np.concatenate([c, r]))), shape=(n, n))
     g.sort_indices()
-    nnz = g.nnz
-    indptr = np.concatenate([g.indptr, [nnz + 4], np.full(4, nnz + 4)]).astype(np.int32)
-    indices = np.concatenate([g.indices, np.arange(n + 1, n + 5)]).astype(np.int32)
-    data = np.concatenate([g.data, np.ones(4)])
-    graph = csr_matrix((data, indices, indptr), shape=(n + 5, n + 5))
-    cache[key] = (xs, ys, free, graph)
-    return cache[key]
+    graph = g
+    return xs, ys, free, graph
+
+
+def _node_rows(world: World, radius: float, resolution: float, nodes: np.ndarray) -> list[np.ndarray]:
+    """Single-source grid distances from each node (n,) rows, cached on the world (Dijkstra on a miss)."""
+    _, _, free, graph = _grid_graph(world, radius, resolution)
+    rows = world.cached(("distance_rows", float(radius), float(resolution)), dict)
+    missing = sorted({int(k) for k in nodes} - rows.keys())
+    if missing:
+        for k, row in zip(missing, dijkstra(graph, directed=True, indices=missing).reshape(len(missing), -1)):
+            rows[k] = row
+    return [rows[int(k)] for k in nodes]
+
+
+def distance_fields(world: World, goals_xy: Any, radius: float = 0.0, resolution: float = 0.1) -> np.ndarray:
+    """(M, ny, nx) node grids of :func:`distance_field` for M goals (M, 2) at once (checked by the caller).
+
+    A goal's field is ``min over the free corners c of its cell of |goal - c| + d(c, node)``
+    (a goal on a node gets 1e-12 for its own corner): the grid distances ``d(c, .)`` from
+    each corner node are computed once per world and kept, so a field for a new goal costs
+    four cached rows and a minimum (microseconds) instead of a Dijkstra run (a millisecond).
+    """
+    xs, ys, free, _ = _grid_graph(world, radius, resolution)
+    g = np.asarray(goals_xy, dtype=float).reshape(-1, 2)
+    ny, nx = free.shape
+    xmin, ymin = world.bounds[:2]
+    ix0 = np.minimum(((g[:, 0] - xmin) / resolution).astype(np.int64), max(nx - 2, 0))
+    iy0 = np.minimum(((g[:, 1] - ymin) / resolution).astype(np.int64), max(ny - 2, 0))
+    ix = np.stack([ix0, np.minimum(ix0 + 1, nx - 1)] * 2, axis=1)                 # (M, 4) corners
+    iy = np.repeat(np.stack([iy0, np.minimum(iy0 + 1, ny - 1)], axis=1), 2, axis=1)
+    ok = free[iy, ix]
+    w = np.where(ok, np.maximum(np.hypot(xs[ix] - g[:, :1], ys[iy] - g[:, 1:]), 1e-12), np.inf)
+    node = iy * nx + ix
+    out = np.full((len(g), nx * ny), np.inf)
+    used = np.flatnonzero(ok.any(axis=1))
+    if used.size:
+        uniq, inv = np.unique(np.where(ok, node, -1)[used], return_inverse=True)
+        table = np.stack([np.full(nx * ny, np.inf)] + _node_rows(world, radius, resolution, uniq[uniq >= 0]))
+        idx = inv.reshape(len(used), 4) + (0 if uniq[0] < 0 else 1)  # row 0: blocked corners
+        out[used] = np.min(w[used][:, :, None] + table[idx], axis=1)
+    return out.reshape(len(g), ny, nx)
 
 
 def distance_field(world: World, goal_xy: Any, radius: float = 0.0, resolution: float = 0.1) -> DistanceField:
@@ -211,33 +227,8 @@ def distance_field(world: World, goal_xy: Any, radius: float = 0.0, resolution: 
         raise ValueError(f"goal_xy: must be finite, got {goal_xy!r}")
     if not world.in_bounds(gx, gy):
         raise ValueError(f"goal_xy: {(gx, gy)} is outside the bounds {world.bounds}")
-    if not (isinstance(radius, (int, float, np.integer, np.floating)) and math.isfinite(radius) and radius >= 0):
-        raise ValueError(f"radius: must be a non-negative finite number, got {radius!r}")
-    if not (isinstance(resolution, (int, float, np.integer, np.floating)) and math.isfinite(resolution) and resolution > 0):
-        raise ValueError(f"resolution: must be a positive finite number, got {resolution!r}")
-    xs, ys, free, graph = _grid_graph(world, float(radius), float(resolution))
-    ny, nx = free.shape
-    n = nx * ny
-    # the virtual source node n is joined to the free corners of the goal's cell
+    radius = check_positive(radius, "radius", allow_zero=True)
+    resolution = check_positive(resolution, "resolution")
+    grid = distance_fields(world, [(gx, gy)], radius, resolution)[0]
     xmin, ymin = world.bounds[:2]
-    fx, fy = (gx - xmin) / resolution, (gy - ymin) / resolution
-    ix0, iy0 = min(int(fx), max(nx - 2, 0)), min(int(fy), max(ny - 2, 0))
-    slots_c = list(range(n + 1, n + 5))
-    slots_w = [1.0] * 4
-    k = 0
-    for ix in sorted({ix0, min(ix0 + 1, nx - 1)}):
-        for iy in sorted({iy0, min(iy0 + 1, ny - 1)}):
-            if free[iy, ix]:
-                slots_c[k] = iy * nx + ix
-                # csgraph reads explicit zeros as missing edges: a goal on a node gets 1e-12
-                slots_w[k] = max(math.hypot(xs[ix] - gx, ys[iy] - gy), 1e-12)
-                k += 1
-    grid = np.full((ny, nx), np.inf)
-    if k:
-        # rewrite the source row in place (kept sorted); the rest of the matrix is shared
-        order = sorted(range(4), key=slots_c.__getitem__)
-        graph.indices[-4:] = [slots_c[i] for i in order]
-        graph.data[-4:] = [slots_w[i] for i in order]
-        dist = dijkstra(graph, directed=True, indices=n)
-        grid = dist[:n].reshape(ny, nx)
     return DistanceField(grid, resolution, (xmin, ymin), (gx, gy), float(radius), world.bounds)

@@ -1,108 +1,35 @@
 """PushOrient-v0: sensorless parts orienting by square pushes, on a possibilistic belief.
 
-## Description
-
-A rigid planar polygon lies on a table at an unknown orientation. Each action is the world
-direction ``alpha`` of a *square push*: a flat pusher translates along ``alpha`` until the
-part rests with an edge flush against it (Mason, *Mechanics of Manipulation*). The part's
-radius function acts as a potential and the push function ``F`` (``envs.orienting``) maps the
-part-frame contact normal to the stable edge it rotates to, so the part ends at
-``theta' = alpha + pi - F(alpha + pi - theta)``. The agent never sees ``theta``: it acts on the
-*belief*, the set of orientations still possible, and succeeds when a sequence of pushes
-leaves one orientation up to the part's symmetry. With ``mode="squeeze"`` each action closes
-parallel jaws along ``alpha`` and the squeeze function (from the diameter function) applies.
-The oracle is Goldberg's planner (``baselines.goldberg``), which finds the shortest plan.
-
-With ``physics="pymunk"`` each push is simulated (``envs.push_physics``): the true orientation
-follows the physics while the belief stays analytic (what the agent can know), and
-``info["physics_agrees"]`` says whether physics matched the push function within 1 degree.
-Square pushes agree on 99.6% of random pushes (``benchmarks/bench_push_physics.py``);
-simulated squeezes are approximate (about 85%: the jaws can stall a few degrees short of
-flush near a width minimum).
-
-## Action Space
-
-- ``action_type="continuous"`` (default): ``Box(-1, 1, (1,), float32)``, ``alpha = pi * a``.
-- ``action_type="discrete"``: ``Discrete(n_angles)``, ``alpha = 2 * pi * k / n_angles``.
-
-## Observation Space
-
-``Box(0, 1, (2 * n_bins,), float32)``:
-
-| index                  | observation                                                         |
-|------------------------|---------------------------------------------------------------------|
-| ``0 .. n_bins-1``      | belief mask: 1 where a world orientation in ``[2*pi*b/n_bins, 2*pi*(b+1)/n_bins)`` is possible |
-| ``n_bins .. 2n_bins-1``| the part's radius (push) or diameter (squeeze) function at part-frame angles ``2*pi*b/n_bins``, divided by its maximum |
-
-The second half describes the part, so one policy can serve many parts.
-
-## Rewards
-
-``-1`` per push (so the return is minus the plan length).
-
-## Starting State
-
-The part (``part`` kwarg, or a fresh random polygon when ``part="random"``) at an orientation
-uniform in ``[0, 2*pi)``; the belief is the whole circle.
-
-## Episode End
-
-1. Termination: every possible orientation is equal modulo the symmetry period (within 1e-6).
-2. Truncation: 20 pushes (``max_episode_steps`` of the registration).
-
-## Arguments
-
->>> import gymnasium as gym, envs
->>> env = gym.make("PushOrient-v0", part="rectangle", action_type="discrete")
->>> obs, info = env.reset(seed=0)
->>> obs.shape, info["optimal_pushes"]
-((144,), 2)
-
-| kwarg          | default         | meaning                                                        |
-|----------------|-----------------|----------------------------------------------------------------|
-| ``part``       | ``"pentagon"``  | a name in ``envs.parts.PARTS``, a vertex sequence, or ``"random"`` (3..10 vertices each reset) |
-| ``com``        | ``None``        | centre of mass (part frame); default the area centroid        |
-| ``mode``       | ``"push"``      | ``"push"`` or ``"squeeze"``                                    |
-| ``action_type``| ``"continuous"``| ``"continuous"`` or ``"discrete"``                             |
-| ``n_angles``   | ``72``          | number of discrete push directions                             |
-| ``n_bins``     | ``72``          | resolution of both halves of the observation                   |
-| ``physics``    | ``"analytic"``  | ``"analytic"`` or ``"pymunk"``                                 |
-| ``physics_kwargs`` | ``None``    | passed to ``envs.push_physics.PushSimulator``                 |
-| ``render_mode``| ``None``        | ``"human"`` or ``"rgb_array"``                                 |
-
-``reset(options={"orientation": theta0, "part": spec, "com": com})`` fixes the start
-orientation and/or the part for that episode.
-
-## Info
-
-``"orientation"`` (true theta in ``[0, 2*pi)``), ``"belief"`` (sorted array of possible
-orientations, or ``None`` while it is the whole circle), ``"period"``, ``"pushes"``,
-``"is_success"``, ``"optimal_pushes"`` (Goldberg's plan length for this part); after a push
-also ``"alpha"``; in physics mode ``"settled"`` and ``"physics_agrees"`` (physics within 1
-degree of the analytic prediction).
-
-## Version History
-
-- v0: initial version.
+The environment's manual is the docstring of ``PushOrientEnv``. It is built on the shared
+pieces of orienting environments (``envs.orienting_task``): the part argument, the part's
+model, the belief observation and ``info["belief"]``.
 """
 
 from __future__ import annotations
 
+import inspect
+import math
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from gymnasium import spaces
 
-from envs.orienting import (
-    TWO_PI,
-    Belief,
-    goldberg_widths,
-    transfer_function,
-    validate_part,
-    wrap_angle,
+from envs.angles import TWO_PI, wrap_2pi_float, wrap_pi_float
+from envs.belief import Belief
+from envs.checks import check_choice, check_int
+from envs.orienting_task import (
+    MAX_PUSHES,
+    PartModel,
+    belief_info,
+    belief_observation,
+    belief_observation_space,
+    check_reset_options,
+    draw_part_model,
+    grid_optimum,
+    is_random_part,
+    resolve_part,
 )
-from envs.parts import PARTS, random_part
+from envs.parts import PARTS
 from envs.rendering import PygameWindow, surface_to_rgb
 
 __all__ = ["PushOrientEnv"]
@@ -112,7 +39,129 @@ _ACTION_TYPES = ("continuous", "discrete")
 _PHYSICS = ("analytic", "pymunk")
 
 
+def _simulator_keywords() -> tuple:
+    from envs.push_physics import PushSimulator
+
+    params = inspect.signature(PushSimulator).parameters
+    return tuple(k for k in params if k not in ("vertices", "com", "mode"))
+
+
 class PushOrientEnv(PygameWindow, gym.Env):
+    """Sensorless orienting of a planar part by square pushes (or squeezes).
+
+    ## Description
+
+    A rigid planar polygon lies on a table at an unknown orientation. Each action is the world
+    direction ``alpha`` of a *square push*: a flat pusher translates along ``alpha`` until the
+    part rests with an edge flush against it (Mason, *Mechanics of Manipulation*). The part's
+    radius function acts as a potential and the push function ``F`` (``envs.transfer``) maps
+    the part-frame contact normal to the stable edge it rotates to, so the part ends at
+    ``theta' = alpha + pi - F(alpha + pi - theta)``. The agent never sees ``theta``: it acts on
+    the *belief*, the set of orientations still possible, and succeeds when a sequence of
+    pushes leaves one orientation up to the part's symmetry. With ``mode="squeeze"`` each
+    action closes parallel jaws along ``alpha`` and the squeeze function (from the diameter
+    function) applies. The oracle is Goldberg's planner (``baselines.goldberg``).
+
+    With ``physics="pymunk"`` each push is simulated (``envs.push_physics``): the true
+    orientation follows the physics while the belief stays analytic (what the agent can
+    know). Square pushes agree with the push function on 99.6% of random pushes
+    (``benchmarks/bench_push_physics.py``); simulated squeezes are approximate (about 85%:
+    the jaws can stall a few degrees short of flush near a width minimum).
+
+    ## Action Space
+
+    - ``action_type="continuous"`` (default): ``Box(-1, 1, (1,), float32)``, ``alpha = pi * a``.
+    - ``action_type="discrete"``: ``Discrete(n_angles)``, ``alpha = 2 * pi * k / n_angles``.
+
+    An action outside the space (after conversion to its dtype) raises ``ValueError``.
+
+    ## Observation Space
+
+    ``Box(0, 1, (2 * n_bins,), float32)``:
+
+    | index                   | observation                                                     |
+    |-------------------------|-----------------------------------------------------------------|
+    | ``0 .. n_bins-1``       | belief mask: 1 where a world orientation in ``[2*pi*b/n_bins, 2*pi*(b+1)/n_bins)`` is possible |
+    | ``n_bins .. 2n_bins-1`` | the part's radius (push) or diameter (squeeze) function at part-frame angles ``2*pi*b/n_bins``, divided by its maximum |
+
+    The second half describes the part, so one policy can serve many parts.
+
+    ## Rewards
+
+    ``-1`` per push (so the return is minus the plan length).
+
+    ## Starting State
+
+    The part (``part``, or a fresh random polygon each reset when ``part="random"``) at an
+    orientation uniform in ``[0, 2*pi)``; the belief is the whole circle. With
+    ``part="random"`` and ``action_type="discrete"``, a drawn part that no plan of at most 20
+    grid pushes orients is put back and another drawn, from the same ``np_random``: every
+    episode can be won, and ``reset(seed=s)`` still gives the same part.
+
+    ## Episode End
+
+    1. Termination: every possible orientation is equal modulo the symmetry period (within
+       1e-6).
+    2. Truncation: 20 pushes (``max_episode_steps`` of the registration).
+
+    ## Info
+
+    | key                   | value                                                          |
+    |-----------------------|----------------------------------------------------------------|
+    | ``"orientation"``     | true orientation theta in ``[0, 2*pi)`` (float)                |
+    | ``"belief"``          | ``None`` while the whole circle is possible, else a tuple of the sorted possible orientations (a tuple, not an array, so that vector envs batch it as objects) |
+    | ``"period"``          | the part's symmetry period                                     |
+    | ``"pushes"``          | pushes so far                                                  |
+    | ``"is_success"``      | the part is oriented                                           |
+    | ``"optimal_pushes"``  | the shortest plan the action space allows: Goldberg's length for continuous actions, the grid optimum for discrete ones (-1: none of at most 20 pushes) |
+    | ``"goldberg_pushes"`` | Goldberg's plan length (push directions free)                  |
+    | ``"alpha"``           | after a push: its direction (radians)                          |
+    | ``"settled"``, ``"physics_agrees"`` | physics mode: the push came to rest; physics within 1 degree of the push function |
+    | ``"push_frames"``     | physics mode with ``record_frames``: the push's frames         |
+
+    ## Arguments
+
+    >>> import gymnasium as gym, envs
+    >>> env = gym.make("PushOrient-v0", part="rectangle", action_type="discrete")
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.shape, info["belief"], info["optimal_pushes"], info["goldberg_pushes"]
+    ((144,), None, 2, 2)
+    >>> obs, reward, terminated, truncated, info = env.step(0)
+    >>> reward, terminated, len(info["belief"])
+    (-1.0, False, 4)
+
+    | kwarg              | default          | meaning                                                  |
+    |--------------------|------------------|----------------------------------------------------------|
+    | ``part``           | ``"pentagon"``   | a name in ``envs.parts.PARTS``, a vertex sequence, or ``"random"`` (3..10 vertices each reset) |
+    | ``com``            | ``None``         | centre of mass (part frame); default the area centroid; not with ``"random"`` |
+    | ``mode``           | ``"push"``       | ``"push"`` or ``"squeeze"``                              |
+    | ``action_type``    | ``"continuous"`` | ``"continuous"`` or ``"discrete"``                       |
+    | ``n_angles``       | ``72``           | number of discrete push directions (>= 2)                |
+    | ``n_bins``         | ``72``           | resolution of both halves of the observation (>= 2)      |
+    | ``physics``        | ``"analytic"``   | ``"analytic"`` or ``"pymunk"``                           |
+    | ``physics_kwargs`` | ``None``         | a dict of ``envs.push_physics.PushSimulator`` arguments; only with ``physics="pymunk"`` |
+    | ``render_mode``    | ``None``         | ``"human"`` or ``"rgb_array"``                           |
+
+    ``reset(options={"orientation": theta0, "part": spec, "com": com})`` fixes the start
+    orientation and/or the part for that episode.
+
+    A discrete fixed part that no grid plan of at most 20 pushes orients is kept (with a
+    warning and ``optimal_pushes = -1``): ``baselines.goldberg.GoldbergPolicy`` then reports
+    ``result.success = False``.
+
+    ## Vectorized environment
+
+    ``gym.make_vec("envs:PushOrient-v0", num_envs=n, vectorization_mode="sync" | "async")``:
+    every info value batches (scalars as arrays, ``"belief"`` and ``"push_frames"`` as object
+    arrays).
+
+    ## Version History
+
+    - v0: initial version. Later, within v0: discrete random parts are always solvable,
+      ``info["optimal_pushes"]`` is the grid optimum in discrete mode (Goldberg's length moved
+      to ``info["goldberg_pushes"]``), and ``info["belief"]`` is a tuple.
+    """
+
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 4}
 
     def __init__(
@@ -127,99 +176,114 @@ class PushOrientEnv(PygameWindow, gym.Env):
         physics_kwargs: dict | None = None,
         render_mode: str | None = None,
     ):
-        if mode not in _MODES:
-            raise ValueError(f"mode must be one of {_MODES}, got {mode!r}")
-        if action_type not in _ACTION_TYPES:
-            raise ValueError(f"action_type must be one of {_ACTION_TYPES}, got {action_type!r}")
-        if physics not in _PHYSICS:
-            raise ValueError(f"physics must be one of {_PHYSICS}, got {physics!r}")
-        for name, val in (("n_angles", n_angles), ("n_bins", n_bins)):
-            if isinstance(val, bool) or not isinstance(val, (int, np.integer)) or val < 2:
-                raise ValueError(f"{name} must be an integer >= 2, got {val!r}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
-        self.mode = mode
-        self.action_type = action_type
-        self.n_angles = int(n_angles)
-        self.n_bins = int(n_bins)
-        self.physics = physics
-        self.physics_kwargs = dict(physics_kwargs or {})
+        self.mode = check_choice(mode, "mode", _MODES)
+        self.action_type = check_choice(action_type, "action_type", _ACTION_TYPES)
+        self.physics = check_choice(physics, "physics", _PHYSICS)
+        self.n_angles = check_int(n_angles, "n_angles", minimum=2)
+        self.n_bins = check_int(n_bins, "n_bins", minimum=2)
+        if render_mode is not None:
+            check_choice(render_mode, "render_mode", self.metadata["render_modes"])
         self.render_mode = render_mode
+        self.physics_kwargs = self._check_physics_kwargs(physics_kwargs)
+        if is_random_part(part) and com is not None:
+            raise ValueError(f"com must be None with part='random' (a random part's com is its centroid), got {com!r}")
         self._part_spec = part
-        self._com_spec = com
-        # a fixed part is validated (and its model built) once, here
-        self._fixed = None if (isinstance(part, str) and part == "random") else self._build_part(part, com)
-
         if action_type == "continuous":
-            self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+            self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
         else:
-            self.action_space = spaces.Discrete(self.n_angles)
-        self.observation_space = spaces.Box(0.0, 1.0, shape=(2 * self.n_bins,), dtype=np.float32)
+            self.action_space = gym.spaces.Discrete(self.n_angles)
+        space = self.action_space
+        self._action_low, self._action_high = ((float(space.low[0]), float(space.high[0])) if action_type == "continuous"
+                                               else (int(space.start), int(space.start + space.n - 1)))
+        self.observation_space = belief_observation_space(self.n_bins)
 
-        self.part = None
-        self.com = None
-        self.transfer = None
-        self.optimal_pushes = None
+        self.model: PartModel | None = None
         self.belief = None
         self.orientation = None
         self.pushes = 0
         self.last_alpha = None
         self._simulator = None
         self._last_outcome = None
+        # a fixed part is validated (and its model and simulator built) once, here
+        self._fixed = None
+        if not is_random_part(part):
+            self._fixed = self._build(*resolve_part(part, com))
+            if not self._fixed.solvable:
+                gym.logger.warn(f"part: no plan of at most {MAX_PUSHES} pushes on {self.n_angles} directions "
+                                "orients it; no episode can succeed")
+            self._set_model(self._fixed)
+        elif self.physics == "pymunk":
+            self._make_simulator(PARTS["square"], None)  # the kwargs fail here, not at reset
 
     # ------------------------------------------------------------------ model set-up
 
-    def _build_part(self, spec, com):
-        """(vertices, com, transfer, optimal_pushes, potential samples) for a part spec."""
-        if isinstance(spec, str):
-            if spec not in PARTS:
-                raise ValueError(f"part must be one of {sorted(PARTS)}, 'random' or a vertex sequence, got {spec!r}")
-            vertices = PARTS[spec]
-        else:
-            vertices = spec
-        v, c = validate_part(vertices, com, name="part")
-        F = transfer_function(v, c, self.mode)
-        samples = F.potential(TWO_PI * np.arange(self.n_bins) / self.n_bins)
-        return v, c, F, len(goldberg_widths(F)), (samples / samples.max()).astype(np.float32)
+    def _check_physics_kwargs(self, kwargs) -> dict:
+        if kwargs is None:
+            return {}
+        if not isinstance(kwargs, dict):
+            raise TypeError(f"physics_kwargs must be a dict or None, got {type(kwargs).__name__}")
+        if kwargs and self.physics != "pymunk":
+            raise ValueError(f"physics_kwargs is only used with physics='pymunk', got physics={self.physics!r}")
+        allowed = _simulator_keywords() if kwargs else ()
+        unknown = [k for k in kwargs if k not in allowed]
+        if unknown:
+            raise ValueError(f"physics_kwargs has unknown keys {sorted(map(repr, unknown))}; allowed: {allowed}")
+        return dict(kwargs)
 
-    def _set_part(self, built) -> None:
-        self.part, self.com, self.transfer, self.optimal_pushes, self._potential_obs = built
+    def _build(self, vertices, com) -> PartModel:
+        optimum = grid_optimum(self.n_angles) if self.action_type == "discrete" else None
+        return PartModel.build(vertices, com, self.mode, self.n_bins, optimum)
+
+    def _make_simulator(self, vertices, com):
+        from envs.push_physics import PushSimulator
+
+        try:
+            return PushSimulator(vertices, com, mode=self.mode, **self.physics_kwargs)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"physics_kwargs: {exc}") from None
+
+    def _set_model(self, model: PartModel) -> None:
+        if model is self.model:
+            return
+        self.model = model
         if self.physics == "pymunk":
-            from envs.push_physics import PushSimulator
+            self._simulator = self._make_simulator(model.vertices, model.com)
 
-            self._simulator = PushSimulator(self.part, self.com, mode=self.mode, **self.physics_kwargs)
+    # public views of the current part's model
+    part = property(lambda self: None if self.model is None else self.model.vertices, doc="the part's vertices")
+    com = property(lambda self: None if self.model is None else self.model.com, doc="its centre of mass")
+    transfer = property(lambda self: None if self.model is None else self.model.transfer,
+                        doc="its push (squeeze) function")
+    optimal_pushes = property(lambda self: None if self.model is None else self.model.optimal_pushes,
+                              doc="the shortest plan the action space allows (-1: none)")
+    goldberg_pushes = property(lambda self: None if self.model is None else self.model.goldberg_pushes,
+                               doc="Goldberg's plan length")
+
+    def _draw_random(self) -> PartModel:
+        # drawn again while unsolvable: only discrete action spaces have such parts
+        return draw_part_model(self.np_random, lambda v: self._build(*resolve_part(v)))
 
     # ------------------------------------------------------------------ gym API
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
-        if options is not None and not isinstance(options, dict):
-            raise ValueError(f"options must be a dict or None, got {type(options).__name__}")
-        options = dict(options or {})
-        unknown = set(options) - {"orientation", "part", "com"}
-        if unknown:
-            raise ValueError(f"options has unknown keys {sorted(unknown)}; allowed: orientation, part, com")
+        options = check_reset_options(options)
         if "part" in options or "com" in options:
             spec = options.get("part", self._part_spec)
             com = options.get("com", None)
-            if isinstance(spec, str) and spec == "random":
-                spec = random_part(self.np_random)
-            built = self._build_part(spec, com)
+            if is_random_part(spec):
+                if com is not None:
+                    raise ValueError(f"options['com'] cannot be given for a random part, got {com!r}")
+                model = self._draw_random()
+            else:
+                model = self._build(*resolve_part(spec, com))
         elif self._fixed is not None:
-            built = self._fixed
+            model = self._fixed
         else:
-            built = self._build_part(random_part(self.np_random), None)
-        if self.part is not built[0]:
-            self._set_part(built)
+            model = self._draw_random()
+        self._set_model(model)
         if "orientation" in options:
-            theta0 = options["orientation"]
-            try:
-                theta0 = float(theta0)
-            except (TypeError, ValueError):
-                raise ValueError(f"options['orientation'] must be a finite angle in radians, got {theta0!r}") from None
-            if not np.isfinite(theta0):
-                raise ValueError(f"options['orientation'] must be finite, got {theta0!r}")
-            self.orientation = float(wrap_angle(theta0))
+            self.orientation = options["orientation"]
         else:
             self.orientation = float(self.np_random.uniform(0.0, TWO_PI))
         self.belief = Belief.full(self.transfer)
@@ -231,21 +295,24 @@ class PushOrientEnv(PygameWindow, gym.Env):
         return self._obs(), self._info()
 
     def _alpha(self, action) -> float:
-        if self.action_type == "discrete":
-            a = np.asarray(action)
-            if a.size != 1 or a.dtype.kind not in "iu":
-                raise ValueError(f"action must be an integer in [0, {self.n_angles}), got {action!r}")
-            k = int(a.reshape(-1)[0])
-            if not 0 <= k < self.n_angles:
-                raise ValueError(f"action must be an integer in [0, {self.n_angles}), got {action!r}")
-            return TWO_PI * k / self.n_angles
+        """The push direction of an action that the action space contains (after conversion
+        to a number of its kind); else ``ValueError``. The bounds are the space's own, read
+        once (``Box.contains`` would cost a third of a step)."""
         try:
-            a = np.asarray(action, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            raise ValueError(f"action must be a number in [-1, 1], got {action!r}") from None
-        if a.size != 1 or not np.isfinite(a[0]) or not -1.0 <= a[0] <= 1.0:
-            raise ValueError(f"action must be one finite number in [-1, 1], got {action!r}")
-        return float(np.pi * a[0])
+            a = np.asarray(action)
+        except (TypeError, ValueError):  # ragged sequences
+            a = None
+        if self.action_type == "discrete":
+            if a is not None and a.size == 1 and a.dtype.kind in "iu":
+                k = int(a.reshape(-1)[0])
+                if self._action_low <= k <= self._action_high:
+                    return TWO_PI * k / self.n_angles
+            raise ValueError(f"action must be an integer in [0, {self.n_angles}), got {action!r}")
+        if a is not None and a.size == 1 and a.dtype.kind in "iuf":
+            value = float(a.reshape(-1)[0])
+            if self._action_low <= value <= self._action_high:  # NaN fails too
+                return math.pi * value
+        raise ValueError(f"action must be one finite number in [-1, 1], got {action!r}")
 
     def step(self, action):
         if self.belief is None:
@@ -256,11 +323,11 @@ class PushOrientEnv(PygameWindow, gym.Env):
         if self._simulator is not None:
             outcome = self._simulator.push(self.orientation, alpha)
             self._last_outcome = outcome
-            err = abs((outcome.orientation - predicted + np.pi) % TWO_PI - np.pi)
-            extra = {"settled": bool(outcome.settled), "physics_agrees": bool(err < np.radians(1.0))}
+            err = abs(wrap_pi_float(outcome.orientation - predicted))
+            extra = {"settled": bool(outcome.settled), "physics_agrees": bool(err < math.radians(1.0))}
             if outcome.frames is not None:
                 extra["push_frames"] = outcome.frames
-            self.orientation = float(wrap_angle(outcome.orientation))
+            self.orientation = wrap_2pi_float(outcome.orientation)
         else:
             self.orientation = predicted
         self.belief = self.belief.push(self.transfer, alpha)
@@ -275,19 +342,17 @@ class PushOrientEnv(PygameWindow, gym.Env):
         return self._obs(), -1.0, terminated, False, info
 
     def _obs(self) -> np.ndarray:
-        obs = np.empty(2 * self.n_bins, dtype=np.float32)
-        obs[self.n_bins:] = self._potential_obs
-        self.belief.mask(self.n_bins, out=obs)
-        return obs
+        return belief_observation(self.belief, self.model)
 
     def _info(self, success: bool = False) -> dict:
         return {
             "orientation": float(self.orientation),
-            "belief": self.belief.orientations,
+            "belief": belief_info(self.belief),
             "period": float(self.transfer.period),
             "pushes": int(self.pushes),
             "is_success": bool(success),
-            "optimal_pushes": int(self.optimal_pushes),
+            "optimal_pushes": int(self.model.optimal_pushes),
+            "goldberg_pushes": int(self.model.goldberg_pushes),
         }
 
     # ------------------------------------------------------------------ rendering
@@ -296,10 +361,6 @@ class PushOrientEnv(PygameWindow, gym.Env):
         if self.render_mode is None:
             gym.logger.warn("render() called without a render_mode; pass render_mode at construction")
             return None
-        import os
-
-        if self.render_mode == "rgb_array":
-            os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
         import pygame
 
         size = 400
@@ -362,9 +423,6 @@ class PushOrientEnv(PygameWindow, gym.Env):
         Needs ``physics="pymunk"`` and ``physics_kwargs={"record_frames": True}``."""
         if self._simulator is None or self._last_outcome is None or not self._last_outcome.frames:
             raise ValueError("push_frames_rgb needs physics='pymunk', physics_kwargs={'record_frames': True} and a push")
-        import os
-
-        os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
         import pygame
 
         frames = []

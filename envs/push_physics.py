@@ -16,25 +16,19 @@ metres, times in seconds, g = 9.81 m/s^2):
   Delaunay triangulation) because pymunk's polygons must be convex. Its mass is
   ``area * part_density``, its moment that of the uniform lamina about `com`.
 - Table friction is discretised Coulomb friction under uniform pressure
-  (Mason 2001, ch. 5): the part's area is cut into `n_support` cells of equal area
-  (recursive median bisection of a fine grid); each cell's centroid is a support
-  point carrying the share ``w_i`` of the weight (``1 / n_support`` up to grid
-  rounding, then tilted by maximum entropy so that the centre of friction is
-  exactly `com`: that is what decides which edges are stable). Each support point
-  is tied to the static body by a `PivotJoint` with ``max_bias = 0`` (velocity
-  constraint only, so the anchor's position is irrelevant) and
-  ``max_force = mu_table * m * g * w_i``.
-- Why each friction joint holds a small "slider" body pinned to the part instead
-  of the part itself: pymunk's solver clamps a pivot joint's impulse to a disk in
-  the metric of that joint's effective mass. On the part that metric is
-  anisotropic (``1/m + r r^T / I``), so the converged friction force is not
-  opposite to the point's velocity and the limit surface is distorted: pushes
-  with the contact a little off the com's line turned the wrong way, and only 95%
-  of 570 random pushes agreed with the push function (99.1% with sliders). On a
-  point mass with infinite moment the metric is isotropic and the clamp is exact
-  Coulomb friction. Slider and part are coupled in velocity only (a pivot with
-  ``max_bias = 0``). The sliders carry `_SLIDER_FRACTION` of the part's mass (the
-  part body keeps the rest), so mass and moment stay those of the lamina.
+  (``envs.friction_support``): `n_support` support points of equal-area cells, with
+  weights ``w_i`` whose centre is exactly `com`. Each is tied to the static body by a
+  `PivotJoint` with ``max_bias = 0`` (velocity constraint only, so the anchor's position
+  is irrelevant) and ``max_force = mu_table * m * g * w_i``.
+- Why each friction joint holds a small "slider" body pinned to the part instead of the
+  part itself: pymunk's solver clamps a pivot joint's impulse to a disk in the metric of
+  that joint's effective mass. On the part that metric is anisotropic
+  (``1/m + r r^T / I``), so the converged friction force is not opposite to the point's
+  velocity and the limit surface is distorted (only 95% of 570 random pushes agreed with
+  the push function; 99.1% with sliders). On a point mass with infinite moment the metric
+  is isotropic and the clamp is exact Coulomb friction. Slider and part are coupled in
+  velocity only (a pivot with ``max_bias = 0``). The sliders carry `_SLIDER_FRACTION` of
+  the part's mass, so mass and moment stay those of the lamina.
 - The pusher is a kinematic flat bar perpendicular to the push direction
   ``alpha``, moving along ``alpha`` at ``pusher_speed`` from just behind the part.
   In squeeze mode a second, opposing jaw starts at the same clearance on the other
@@ -53,21 +47,17 @@ rotates (an edge flush, or jammed by jaw friction). The pusher (jaws) is then
 withdrawn, the part comes to rest under table friction, and its orientation is
 read from the body.
 
-Time stepping: the fine step moves the pusher 1/100 of the part's largest
-com-to-vertex distance ``r_max`` (capped so that table friction removes at most
-1.25x the pusher's speed per step, which keeps slow pushes solvable); while no
-hull edge is within a few degrees of flush (one vertex touching, a smooth
-rotation) steps are 4x longer. The part
-coasts ``v**2 / (2 * mu_table * g)`` after losing contact (4 mm at the default
-0.2 m/s and mu 0.5), small against unit-size parts, so the motion is close to
-quasi-static. Every push starts from a clean solver state, so an outcome is a
-pure function of ``(theta, alpha)`` and the constructor's arguments.
+Time stepping: the fine step moves the pusher 1/100 of the part's largest com-to-vertex
+distance ``r_max`` (capped so that table friction removes at most 1.25x the pusher's speed
+per step, which keeps slow pushes solvable); steps are 4x longer while no hull edge is
+within a few degrees of flush. The part coasts ``v**2 / (2 * mu_table * g)`` after losing
+contact (4 mm at the default 0.2 m/s and mu 0.5), so the motion is close to quasi-static.
+Every push starts from a clean solver state: an outcome is a pure function of
+``(theta, alpha)`` and the constructor's arguments.
 
-Orientation convention (issue 2, section 2): theta is the CCW rotation of the
-part frame in the world; a push along world direction alpha is predicted to leave
-the part at ``alpha + pi - F(alpha + pi - theta)``
-(`envs.orienting.predict_orientation`); `PushOutcome.orientation` is what physics
-says instead. `benchmarks/bench_push_physics.py` measures how often they agree.
+Orientations follow ``envs.orienting``: a push along alpha is predicted to leave the part at
+``alpha + pi - F(alpha + pi - theta)`` (`predict_orientation`); `PushOutcome.orientation`
+is what physics says instead (`benchmarks/bench_push_physics.py` measures the agreement).
 """
 
 from __future__ import annotations
@@ -77,17 +67,17 @@ from dataclasses import dataclass
 
 import numpy as np
 import pymunk
-import shapely
 from shapely.geometry import Polygon
 
-from envs.checks import check_positive as _positive
+from envs.angles import wrap_2pi, wrap_2pi_float, wrap_pi_float
+from envs.checks import check_choice, check_int, check_positive
+from envs.friction_support import support_points
 from envs.geometry import convex_decomposition, convex_hull
-from envs.orienting import validate_part
+from envs.parts import validate_part
 
 __all__ = ["GRAVITY", "PushOutcome", "PushSimulator"]
 
 GRAVITY = 9.81  # m/s^2; part coordinates are read as metres
-TWO_PI = 2.0 * math.pi
 
 # Tuned with benchmarks/bench_push_physics.py (agreement with the push function
 # against time per push).
@@ -131,59 +121,6 @@ class PushOutcome:
     steps: int = 0
 
 
-def _bisect(points: np.ndarray, k: int) -> list[np.ndarray]:
-    """Cut a point cloud into k groups of (nearly) equal size by recursive median cuts
-    across the cloud's longer extent: the groups are cells of equal area when the
-    points are an even grid, so their centroids are support points of uniform
-    pressure."""
-    if k == 1:
-        return [points]
-    k1 = k // 2
-    ext = points.max(0) - points.min(0)
-    axis = int(np.argmax(ext))
-    order = np.argsort(points[:, axis], kind="stable")
-    n1 = int(round(len(points) * k1 / k))
-    return _bisect(points[order[:n1]], k1) + _bisect(points[order[n1:]], k - k1)
-
-
-def _support_points(poly: Polygon, n: int, centre: np.ndarray):
-    """Support points and weights (sum 1) whose weighted mean is exactly `centre`."""
-    if n == 1:
-        return centre[None, :].copy(), np.ones(1)
-    minx, miny, maxx, maxy = poly.bounds
-    target = max(100 * n, 2000)  # grid points inside the part: ~100 per cell
-    grid = np.zeros((0, 2))
-    while len(grid) < 50 * n:  # thin parts catch few grid points: refine
-        h = math.sqrt(poly.area / target)
-        X, Y = np.meshgrid(np.arange(minx + h / 2, maxx, h), np.arange(miny + h / 2, maxy, h))
-        inside = shapely.contains_xy(poly, X.ravel(), Y.ravel())
-        grid = np.column_stack([X.ravel()[inside], Y.ravel()[inside]])
-        target *= 4
-    groups = _bisect(grid, n)
-    pts = np.array([g.mean(0) for g in groups])
-    w0 = np.array([len(g) for g in groups], float)
-    w0 /= w0.sum()
-    # Maximum-entropy tilt w_i ~ w0_i exp(lam . (p_i - centre)) puts the centre of
-    # friction exactly on `centre` (Newton on the convex dual).
-    d = pts - centre
-    lam = np.zeros(2)
-    w = w0
-    for _ in range(50):
-        z = w0 * np.exp(np.clip(d @ lam, -50, 50))
-        w = z / z.sum()
-        g = w @ d
-        if np.linalg.norm(g) < 1e-13 * max(1.0, np.abs(d).max()):
-            return pts, w
-        H = (d * w[:, None]).T @ d - np.outer(g, g)
-        try:
-            lam = lam - np.linalg.solve(H + 1e-15 * np.eye(2), g)
-        except np.linalg.LinAlgError:
-            break
-    # Centre outside the points' hull (too few points or com near the hull): keep
-    # the cell weights and shift the pattern under the centre instead.
-    return pts + (centre - w0 @ pts), w0
-
-
 class PushSimulator:
     """Simulates pushes (or squeezes) of one part in pymunk; see the module docstring.
 
@@ -212,18 +149,12 @@ class PushSimulator:
                  n_support=32, pusher_speed=0.2, pusher_width=None, part_density=1.0,
                  max_push_time=None, record_frames=False):
         verts, com = validate_part(vertices, com)
-        if mode not in ("push", "squeeze"):
-            raise ValueError(f"mode must be 'push' or 'squeeze', got {mode!r}")
-        self.mode = mode
-        self.mu_table = _positive(mu_table, "mu_table")
-        self.mu_pusher = _positive(mu_pusher, "mu_pusher")
-        if isinstance(n_support, bool) or not isinstance(n_support, (int, np.integer)):
-            raise ValueError(f"n_support must be an integer >= 1, got {n_support!r}")
-        if n_support < 1:
-            raise ValueError(f"n_support must be >= 1, got {n_support}")
-        self.n_support = int(n_support)
-        self.pusher_speed = _positive(pusher_speed, "pusher_speed")
-        self.part_density = _positive(part_density, "part_density")
+        self.mode = check_choice(mode, "mode", ("push", "squeeze"))
+        self.mu_table = check_positive(mu_table, "mu_table")
+        self.mu_pusher = check_positive(mu_pusher, "mu_pusher")
+        self.n_support = check_int(n_support, "n_support", minimum=1)
+        self.pusher_speed = check_positive(pusher_speed, "pusher_speed")
+        self.part_density = check_positive(part_density, "part_density")
         self.record_frames = bool(record_frames)
 
         self.vertices = np.asarray(verts, float)
@@ -236,19 +167,19 @@ class PushSimulator:
         # Outward normals of the hull's edges (part-frame angles): the orientations
         # phi = alpha + pi - theta at which an edge lies flush on the pusher.
         e = np.roll(hull, -1, axis=0) - hull
-        self._normals = [float(a) for a in np.mod(np.arctan2(-e[:, 0], e[:, 1]), TWO_PI)]
+        self._normals = [float(a) for a in wrap_2pi(np.arctan2(-e[:, 0], e[:, 1]))]
         dv = hull[:, None, :] - hull[None, :, :]
         max_width = float(np.sqrt((dv ** 2).sum(-1)).max())
         if pusher_width is None:
             pusher_width = 8.0 * self._r_max
-        self.pusher_width = _positive(pusher_width, "pusher_width")
+        self.pusher_width = check_positive(pusher_width, "pusher_width")
         if self.pusher_width < max_width:
             raise ValueError(
                 f"pusher_width must be at least the part's largest width {max_width:.6g} "
                 f"(a narrower pusher can miss the part or let it slip past), got {pusher_width!r}")
         if max_push_time is None:
             max_push_time = 40.0 * self._r_max / self.pusher_speed
-        self.max_push_time = _positive(max_push_time, "max_push_time")
+        self.max_push_time = check_positive(max_push_time, "max_push_time")
 
         self.mass = poly.area * self.part_density
         # Polar second moment of the lamina about the com (origin), shoelace form.
@@ -264,7 +195,7 @@ class PushSimulator:
         self.dt = min(_STEP_FRACTION * self._r_max / self.pusher_speed,
                       _FRICTION_STEP * self.pusher_speed / (self.mu_table * GRAVITY))
         self._pieces = convex_decomposition(local)
-        self._support, self._weights = _support_points(poly, self.n_support, np.zeros(2))
+        self._support, self._weights = support_points(poly, self.n_support, np.zeros(2))
         self._build_space()
 
     # ------------------------------------------------------------------ set-up
@@ -416,9 +347,9 @@ class PushSimulator:
         while t < t_max:
             phi = alpha + pi - body.angle
             # angular distance from the pusher's normal to the nearest edge normal
-            dmin = min(abs((phi - n + pi) % TWO_PI - pi) for n in normals)
+            dmin = min(abs(wrap_pi_float(phi - n)) for n in normals)
             if squeeze:  # or to the opposite jaw's
-                dmin = min(dmin, min(abs((phi - n) % TWO_PI - pi) for n in normals))
+                dmin = min(dmin, min(abs(wrap_pi_float(phi - n - pi)) for n in normals))
             # Coarse steps while no edge is near flush: one vertex touches and the
             # part turns smoothly; fine steps for impacts and settling.
             coarse = t > t_contact and dmin > _COARSE_ZONE + 2.0 * abs(body.angular_velocity) * h_coarse
@@ -464,9 +395,7 @@ class PushSimulator:
         for b in self._drivers + jaws:
             b.velocity = (0.0, 0.0)
         pos = body.position
-        orientation = body.angle % TWO_PI
-        if orientation >= TWO_PI:  # -tiny % 2pi rounds to 2pi
-            orientation = 0.0
+        orientation = wrap_2pi_float(body.angle)
         return PushOutcome(orientation=float(orientation), settled=settled,
                            position=np.array([pos.x, pos.y]), frames=frames,
                            sim_time=t, steps=steps)

@@ -12,52 +12,28 @@ the lidar and the grid clearance queries).
 (10 m x 10 m); only ``"random"`` draws new obstacles from ``np_random`` on every call.
 ``make_world(spec, np_random)`` accepts a name, a ``World`` or a ``World.to_dict()`` dict.
 
-``clearance_grid``, ``free_mask`` and ``connected`` are the grid queries the env and the
-potential field use: clearance of grid nodes to the obstacles and the bounds, and a
-conservative flood-fill connectivity test for a disk robot.
+Everything derived from a world's geometry (clearance grids, lidar tables, shaping
+graphs, collision checkers, planner tables) is built once and kept in the world's one
+cache, :meth:`World.cached`; the grid queries are in ``envs.grid``.
+
+>>> w = make_world("maze")
+>>> w.name, len(w.obstacles) > 0, w.bounds
+('maze', True, (0.0, 0.0, 10.0, 10.0))
 """
 
 from __future__ import annotations
 
-import math
-import os
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Callable, Hashable, Iterable, Sequence, TypeVar
 
 import numpy as np
 import shapely
-from scipy import ndimage
 from shapely.geometry import MultiPolygon, Polygon
-from shapely.geometry.polygon import orient
 
 from .geometry import convex_decomposition, validate_polygon
 
-__all__ = [
-    "World",
-    "WORLDS",
-    "make_world",
-    "validate_polygon",
-    "convex_decomposition",
-    "clearance_grid",
-    "free_mask",
-    "connected",
-]
+__all__ = ["World", "WORLDS", "make_world", "validate_polygon", "convex_decomposition"]
 
-# numba, when installed, compiles the models' small hot loops (clearance grids here; the
-# collision checks and the lidar in envs.unicycle); without it the numpy/shapely
-# reference implementations run. Results agree (tests compare both paths).
-# ENVS_NO_NUMBA=1 forces the reference path (to test it, or where numba misbehaves).
-try:  # pragma: no cover - whichever the installation has
-    if os.environ.get("ENVS_NO_NUMBA"):
-        raise ImportError("ENVS_NO_NUMBA is set")
-    import numba as _numba
-
-    _njit = _numba.njit(cache=True, nogil=True)
-    HAVE_NUMBA = True
-except ImportError:  # pragma: no cover
-    HAVE_NUMBA = False
-
-    def _njit(f):
-        return f
+T = TypeVar("T")
 
 
 class World:
@@ -98,6 +74,21 @@ class World:
         segs = [np.stack([corners, np.roll(corners, -1, axis=0)], axis=1)]
         segs += [np.stack([o, np.roll(o, -1, axis=0)], axis=1) for o in self.obstacles]
         self.edges: np.ndarray = np.concatenate(segs, axis=0)
+        self._cache: dict = {}
+
+    def cached(self, key: Hashable, factory: Callable[[], T]) -> T:
+        """The value stored under ``key``, built by ``factory()`` on first use.
+
+        The one cache for data derived from this world's geometry (a world never changes
+        after construction, so nothing goes stale). Keys are tuples whose first item names
+        the kind of data (``("clearance", 0.1)``, ``("lidar", 32)``); the cache lives and
+        dies with the world and is not pickled.
+        """
+        try:
+            return self._cache[key]
+        except KeyError:
+            value = self._cache[key] = factory()
+            return value
 
     @property
     def width(self) -> float:
@@ -292,129 +283,9 @@ def make_world(spec: Any, np_random=None) -> World:
             raise ValueError(f"world: unknown world name {spec!r}; known: {sorted(WORLDS)}")
         return WORLDS[spec](np_random)
     if isinstance(spec, dict):
-        return World.from_dict(spec)
+        try:
+            return World.from_dict(spec)
+        except ValueError as exc:  # name the argument, whichever field of the dict was bad
+            msg = str(exc)
+            raise ValueError(msg if msg.startswith("world") else f"world: {msg}") from None
     raise ValueError(f"world: expected a name, a World or a dict, got {type(spec).__name__}")
-
-
-# ----------------------------------------------------------------------------- grid queries
-
-def grid_axes(world: World, resolution: float) -> tuple[np.ndarray, np.ndarray]:
-    """Node coordinates (xs, ys) of the grid covering ``world.bounds`` with spacing ``resolution``."""
-    if not (np.isfinite(resolution) and resolution > 0):
-        raise ValueError(f"resolution: must be a positive finite number, got {resolution!r}")
-    xmin, ymin, xmax, ymax = world.bounds
-    nx = int(np.floor(world.width / resolution + 1e-9)) + 1
-    ny = int(np.floor(world.height / resolution + 1e-9)) + 1
-    return xmin + resolution * np.arange(nx), ymin + resolution * np.arange(ny)
-
-
-def clearance(world: World, points: np.ndarray) -> np.ndarray:
-    """Distance from each point to the nearest obstacle or bound wall; 0 inside either.
-
-    Points outside the bounds get 0 too. Shapely's vectorised ``distance`` on the
-    prepared obstacle union (exact).
-    """
-    p = np.asarray(points, dtype=float).reshape(-1, 2)
-    xmin, ymin, xmax, ymax = world.bounds
-    d = np.minimum.reduce([p[:, 0] - xmin, xmax - p[:, 0], p[:, 1] - ymin, ymax - p[:, 1]])
-    d = np.maximum(d, 0.0)
-    if world.polygons:
-        if HAVE_NUMBA and len(p) > 64:
-            # distance to the nearest obstacle edge, zeroed inside (shapely's prepared
-            # point-in-polygon test); about 20x faster than shapely.distance on a grid
-            e = world.edges[4:]
-            seg = np.ascontiguousarray(np.stack([e[:, 0, 0], e[:, 0, 1], e[:, 1, 0] - e[:, 0, 0],
-                                                 e[:, 1, 1] - e[:, 0, 1]]))
-            de = _edge_distance_kernel(np.ascontiguousarray(p[:, 0]), np.ascontiguousarray(p[:, 1]), seg)
-            de[shapely.contains_xy(world.union, p[:, 0], p[:, 1])] = 0.0
-            d = np.minimum(d, de)
-        else:
-            d = np.minimum(d, shapely.distance(world.union, shapely.points(p)))
-    return d
-
-
-@_njit
-def _edge_distance_kernel(px, py, seg):
-    """Distance from each point to the nearest of the segments seg = (ax, ay, ex, ey) rows."""
-    n = px.shape[0]
-    m = seg.shape[1]
-    out = np.empty(n)
-    for i in range(n):
-        best = np.inf
-        for j in range(m):
-            ax, ay, ex, ey = seg[0, j], seg[1, j], seg[2, j], seg[3, j]
-            e2 = ex * ex + ey * ey
-            t = ((px[i] - ax) * ex + (py[i] - ay) * ey) / e2 if e2 > 0 else 0.0
-            t = min(max(t, 0.0), 1.0)
-            dx = px[i] - ax - t * ex
-            dy = py[i] - ay - t * ey
-            best = min(best, dx * dx + dy * dy)
-        out[i] = math.sqrt(best)
-    return out
-
-
-def clearance_grid(world: World, resolution: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(xs, ys, C) with ``C[iy, ix]`` the clearance of node ``(xs[ix], ys[iy])``.
-
-    Cached on the world per resolution (read-only arrays): the grid costs tens of ms and
-    the env, the potential field and the connectivity test all ask for it.
-    """
-    key = float(resolution)
-    cache = world.__dict__.setdefault("_clearance_cache", {})
-    if key not in cache:
-        xs, ys = grid_axes(world, resolution)
-        gx, gy = np.meshgrid(xs, ys)
-        c = clearance(world, np.stack([gx.ravel(), gy.ravel()], axis=1)).reshape(gy.shape)
-        for arr in (xs, ys, c):
-            arr.flags.writeable = False
-        cache[key] = (xs, ys, c)
-    return cache[key]
-
-
-def free_mask(world: World, radius: float, resolution: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(xs, ys, M) with ``M[iy, ix]`` true where a disk of ``radius`` at the node is free."""
-    if not (np.isfinite(radius) and radius >= 0):
-        raise ValueError(f"radius: must be a non-negative finite number, got {radius!r}")
-    xs, ys, c = clearance_grid(world, resolution)
-    return xs, ys, c > radius
-
-
-def connected(world: World, radius: float, a_xy: Sequence[float], b_xy: Sequence[float],
-              resolution: float = 0.1) -> bool:
-    """Conservative test that a disk of ``radius`` can move from ``a_xy`` to ``b_xy``.
-
-    True guarantees a collision-free path (False may be a passage narrower than the grid
-    resolves). Nodes count as free when their clearance exceeds ``radius + resolution/2``:
-    then the disk is free on every segment between 4-adjacent free nodes (clearance is
-    1-Lipschitz and each point of such a segment is within ``resolution/2`` of an end).
-    Each end point is joined to its nearest node ``n`` when ``C(n) - |p - n| > radius``
-    (then every point of the segment ``p -> n`` has clearance above the radius), and the
-    two nodes must lie in the same 4-connected component. All from the world's cached
-    clearance grid: no geometry queries.
-    """
-    if not (np.isfinite(radius) and radius >= 0):
-        raise ValueError(f"radius: must be a non-negative finite number, got {radius!r}")
-    ax, ay = (float(v) for v in list(a_xy)[:2])
-    bx, by = (float(v) for v in list(b_xy)[:2])
-    if not math.isfinite(ax + ay + bx + by):
-        raise ValueError("a_xy/b_xy: points must be finite")
-    key = (float(radius), float(resolution))
-    cache = world.__dict__.setdefault("_label_cache", {})
-    if key not in cache:
-        xs, ys, clear = clearance_grid(world, resolution)
-        cache[key] = (clear, ndimage.label(clear > radius + resolution / 2)[0])  # 4-connectivity
-    clear, labels = cache[key]
-    xmin, ymin = world.bounds[:2]
-    ny, nx = labels.shape
-
-    def label(x, y):
-        fx, fy = (x - xmin) / resolution, (y - ymin) / resolution
-        ix, iy = int(round(fx)), int(round(fy))
-        if not (0 <= ix < nx and 0 <= iy < ny):
-            return 0
-        if clear[iy, ix] - resolution * math.hypot(fx - ix, fy - iy) <= radius:
-            return 0
-        return int(labels[iy, ix])
-
-    la, lb = label(ax, ay), label(bx, by)
-    return bool(la != 0 and la == lb)

@@ -9,7 +9,9 @@ import pytest
 import envs  # noqa: F401
 from baselines import bfp
 from baselines.planning import plan_cost
-from envs.unicycle import CollisionChecker, action_velocities, integrate, wrap_angle
+from envs.angles import wrap_pi as wrap_angle
+from envs.collision import CollisionChecker
+from envs.kinematics import Action, action_velocities, integrate
 from envs.worlds import WORLDS, World
 
 EMPTY = WORLDS["empty"](None)
@@ -39,7 +41,7 @@ def test_empty_world_goes_straight_down_the_potential():
     # greedy on a navigation function: one expansion per grid step along the line
     assert r.expansions <= 5.0 / 0.1 + 5
     # the unicycle conversion is a straight drive: forward steps only
-    assert set(r.actions.tolist()) == {0}
+    assert set(r.actions.tolist()) == {Action.FWD}
     assert r.cost == pytest.approx(plan_cost(r.actions, 0.1, 1.0))
     assert _at_goal(_replay(EMPTY, start, r.actions), goal)
 

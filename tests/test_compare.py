@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy import stats
+from scipy import stats as scipy_stats
 
 import envs  # noqa: F401
-from baselines import compare
+from baselines import compare, stats
+from baselines.episodes import run_episode
 from baselines.policies import PPOPolicy, RandomPolicy, make_policy, oracle_for
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -46,10 +47,10 @@ def tiny_agent(tmp_path_factory):
 
 def test_iqm_known_answer_and_interval():
     scores = np.arange(8.0).reshape(2, 4)
-    point, (lo, hi) = compare.iqm_ci(scores)
+    point, (lo, hi) = stats.iqm_ci(scores)
     assert point == pytest.approx(3.5)  # mean of the middle half 2..5
     assert lo <= point <= hi
-    assert compare.iqm_ci(np.ones((3, 5)))[1] == [1.0, 1.0]
+    assert stats.iqm_ci(np.ones((3, 5)))[1] == [1.0, 1.0]
 
 
 @settings(max_examples=15, deadline=None)
@@ -57,21 +58,21 @@ def test_iqm_known_answer_and_interval():
 def test_stratified_ci_brackets_the_mean(values, n_strata):
     v = np.asarray(values, float)
     strata = np.arange(v.size) % n_strata
-    lo, hi = compare.stratified_ci(v, strata)
+    lo, hi = stats.stratified_ci(v, strata)
     assert 0.0 <= lo <= v.mean() + 1e-12 and v.mean() - 1e-12 <= hi <= 1.0
 
 
 def test_stratified_ci_constant_and_narrower_with_more_data():
-    assert compare.stratified_ci([1, 1, 1]) == [1.0, 1.0]
+    assert stats.stratified_ci([1, 1, 1]) == [1.0, 1.0]
     rng = np.random.default_rng(0)
-    small = compare.stratified_ci(rng.integers(0, 2, 20))
-    large = compare.stratified_ci(rng.integers(0, 2, 400))
+    small = stats.stratified_ci(rng.integers(0, 2, 20))
+    large = stats.stratified_ci(rng.integers(0, 2, 400))
     assert large[1] - large[0] < small[1] - small[0]
 
 
 def test_strata_groups_keep_every_value_and_need_two():
     v = np.arange(7.0)
-    groups = compare._strata_groups(v, np.array([0, 0, 0, 1, 2, 2, 3]))
+    groups = stats.strata_groups(v, np.array([0, 0, 0, 1, 2, 2, 3]))
     assert sorted(np.concatenate(groups).tolist()) == v.tolist()
     assert all(len(g) >= 2 for g in groups)
 
@@ -100,7 +101,7 @@ def test_sampled_ppo_repeats_episode_by_episode(tiny_agent):
     runs = []
     for _ in range(2):
         policy = PPOPolicy.load(tiny_agent, deterministic=False, seed=9)
-        runs.append([compare.run_episode(env, policy, s)["return"] for s in range(4)])
+        runs.append([run_episode(env, policy, s)["return"] for s in range(4)])
     assert runs[0] == runs[1]
     assert PPOPolicy.load(tiny_agent).deterministic  # config.json has no "deterministic": default True
 
@@ -220,9 +221,118 @@ def test_ppo_trained_on_another_env_is_refused(tiny_agent, capsys, tmp_path):
     assert "was trained on 'PushOrient-v0'" in capsys.readouterr().err
 
 
+def test_repeated_env_kwargs_flags_add_up():
+    args = compare.build_parser().parse_args(["--env", "PushOrient-v0", "--policies", "oracle",
+                                              "--env-kwargs", "part=pentagon", "--env-kwargs", "action_type=discrete",
+                                              "n_angles=24"])
+    _, env_kwargs, _ = compare.resolve(args)
+    assert env_kwargs == {"part": "pentagon", "action_type": "discrete", "n_angles": 24}
+
+
+@pytest.mark.parametrize("env_id, kwargs", [("PushOrient-v0", ["part=square", "colour=3"]),
+                                            ("NHUnicycle-v0", ["colour=3"])])
+def test_unknown_env_kwarg_is_named(env_id, kwargs, capsys, tmp_path):
+    with pytest.raises(SystemExit) as exc:
+        compare.main(["--env", env_id, "--env-kwargs", *kwargs, "--policies", "random", "--episodes", "1",
+                      "--out", str(tmp_path), "--no-gif", "--no-progress"])
+    assert exc.value.code == 2
+    assert f"--env-kwargs: {env_id} has no parameter 'colour'" in capsys.readouterr().err
+
+
+# ----------------------------------------------------------------------------- registries
+
+
+class _ConstantPolicy:
+    def __init__(self, action):
+        self.action = action
+
+    def reset(self, obs=None, info=None):
+        pass
+
+    def act(self, obs, info=None):
+        return self.action
+
+
+def test_a_registered_policy_kind_is_playable(monkeypatch, tmp_path):
+    """A new --policies kind is one POLICY_KINDS entry; its =ARG reaches its builder."""
+    from baselines.policies import POLICY_KINDS, PolicyKind
+
+    monkeypatch.setitem(POLICY_KINDS, "always", PolicyKind(build=lambda env, seed, arg: _ConstantPolicy(int(arg)),
+                                                            arg="ACTION", label=lambda arg: f"always{arg}"))
+    results, records = compare.run_comparison("PushOrient-v0", {"part": "pentagon", "action_type": "discrete",
+                                                                "n_angles": 24}, ["oracle", "always=3"], 2, 0,
+                                              progress=False, gif=False)
+    assert list(results["policies"]) == ["oracle", "always3"]
+    # one push direction forever never orients the pentagon: 20 pushes, no success
+    assert [e["pushes"] for e in records["always3"]] == [20, 20]
+    assert results["policies"]["always3"]["success_rate"] == 0.0
+    with pytest.raises(ValueError, match="always=ACTION"):
+        make_policy("always", gym.make("PushOrient-v0"))
+
+
+def test_an_env_without_adapter_gets_the_base_metrics():
+    """CartPole has no adapter: lengths are steps, the table has the base columns."""
+    results, records = compare.run_comparison("CartPole-v1", {}, ["random"], 3, 0, progress=False, gif=False)
+    assert [e["length"] for e in records["random"]] == [float(e["steps"]) for e in records["random"]]
+    assert results["policies"]["random"]["mean_return"] == np.mean([e["steps"] for e in records["random"]])
+    assert "| policy | success | 95% CI | mean return | mean length | ratio to oracle |" in \
+        compare.markdown_table(results)
+
+
+def test_a_registered_adapter_sets_the_columns_and_metrics(monkeypatch):
+    from baselines.adapters import ADAPTERS, EnvAdapter
+
+    class PoleAdapter(EnvAdapter):
+        columns = (("final angle", "mean_final_angle"),)
+
+        def outcome(self, info, steps):
+            return {"length": float(steps), "angle": 0.5}
+
+        def policy_metrics(self, episodes, row):
+            return {"mean_final_angle": float(np.mean([e["angle"] for e in episodes]))}
+
+    monkeypatch.setitem(ADAPTERS, "CartPole-v1", PoleAdapter)
+    results, _ = compare.run_comparison("CartPole-v1", {}, ["random"], 2, 0, progress=False, gif=False)
+    assert results["policies"]["random"]["mean_final_angle"] == 0.5
+    assert "| final angle |" in compare.markdown_table(results)
+
+
+@pytest.mark.skipif(not _nh_available(), reason="NHUnicycle-v0 or baselines.nhp not available")
+def test_lower_bound_is_that_of_each_episodes_world():
+    """In random worlds the bound is computed in the episode's own world, and no path beats it."""
+    from baselines.nh_unicycle_report import path_lower_bound
+
+    _, records = compare.run_comparison("NHUnicycle-v0", {"world": "random"}, ["oracle"], 3, 1000,
+                                        progress=False, gif=False)
+    env = gym.make("NHUnicycle-v0", world="random")
+    for e in records["oracle"]:
+        env.reset(seed=e["seed"])
+        assert e["lower_bound"] == path_lower_bound(env, e["start"], e["goal"])
+        if e["success"]:
+            assert e["path_length"] >= e["lower_bound"] - 1e-9
+
+
+def test_ppo_observation_normalizer_is_the_saved_one_frozen():
+    """PPOPolicy loads vecnormalize.pkl with VecNormalize.load: (obs - mean) / sqrt(var + eps), clipped."""
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    name = "nh_random"
+    if name not in SHIPPED or not _nh_available():
+        pytest.skip(f"{name} not shipped or NHUnicycle-v0 not available")
+    policy = PPOPolicy.load(PRETRAINED / name)
+    norm = policy.obs_normalizer
+    assert isinstance(norm, VecNormalize) and not norm.training
+    obs, _ = policy.make_env().reset(seed=0)
+    want = np.clip((obs - norm.obs_rms.mean) / np.sqrt(norm.obs_rms.var + norm.epsilon), -norm.clip_obs, norm.clip_obs)
+    before = norm.obs_rms.mean.copy()
+    np.testing.assert_allclose(norm.normalize_obs(obs), want, rtol=1e-6)
+    policy.act(obs)
+    np.testing.assert_array_equal(norm.obs_rms.mean, before)  # frozen: acting does not update it
+
+
 def test_scipy_trim_mean_is_the_iqm():
     x = np.array([0.0, 1, 2, 3, 4, 5, 6, 100])
-    assert stats.trim_mean(x, 0.25) == pytest.approx(np.mean([2, 3, 4, 5]))
+    assert scipy_stats.trim_mean(x, 0.25) == pytest.approx(np.mean([2, 3, 4, 5]))
 
 
 @pytest.mark.slow

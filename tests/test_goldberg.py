@@ -10,7 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import envs  # noqa: F401  (registers the environments)
-from baselines.goldberg import GoldbergPolicy, _bfs, grid_plan, plan
+from baselines.goldberg import GoldbergPolicy, grid_plan, plan
+from envs.optimal_plans import shortest_grid_plan
 from envs.orienting import push_function, squeeze_function
 from envs.parts import PARTS
 from tests.strategies import polygons
@@ -69,8 +70,8 @@ def test_no_grid_plan_is_shorter(v):
     F = push_function(v)
     n = len(plan(v))
     if n > 1:
-        with pytest.raises(RuntimeError, match="no plan"):
-            _bfs(F, TWO_PI * np.arange(72) / 72, max_pushes=n - 1)
+        assert shortest_grid_plan(F, 72, max_pushes=n - 1) is None
+        assert len(shortest_grid_plan(F, 72)) >= n
 
 
 def test_slack_realises_each_step():

@@ -16,10 +16,11 @@ from shapely.geometry import LineString, Point
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import envs  # noqa: F401  (registers the ids)
-import envs.nh_unicycle
+import reference_kernels as ref
 from envs.nh_unicycle import NHUnicycleEnv
 from envs.potential import GRID_METRIC_FACTOR, distance_field
-from envs.worlds import World, connected, make_world
+from envs.grid import connected
+from envs.worlds import World, make_world
 
 L_SHAPE = [(-0.2, -0.2), (0.4, -0.2), (0.4, 0.1), (0.1, 0.1), (0.1, 0.4), (-0.2, 0.4)]
 BOX = World((0, 0, 10, 10), [])
@@ -120,19 +121,19 @@ def test_rewards_progress_collision_and_success():
     env = NHUnicycleEnv(world=BOX)
     env.reset(seed=0, options={"start": (2.0, 5.0, 0.0), "goal": (8.0, 5.0, 0.0)})
     _, r, term, trunc, info = env.step(0)  # 0.2 m straight at the goal along a grid axis
-    assert r == pytest.approx(0.2 - NHUnicycleEnv.STEP_COST, abs=1e-9)
+    assert r == pytest.approx(0.2 - env.step_cost, abs=1e-9)
     assert not term and not trunc and info["path_length"] == pytest.approx(0.2)
     # a collision: the robot stays put and is penalised
     env.reset(options={"start": (9.7, 5.0, 0.0), "goal": (2.0, 5.0, 0.0)})
     _, r, term, _, info = env.step(0)
     assert term and info["collision"] and not info["is_success"]
     np.testing.assert_allclose(info["pose"], (9.7, 5.0, 0.0))
-    assert r == pytest.approx(-NHUnicycleEnv.STEP_COST - NHUnicycleEnv.COLLISION_PENALTY)
+    assert r == pytest.approx(-env.step_cost - env.collision_penalty)
     # success within 0.2 m and 15 degrees
     env.reset(options={"start": (7.65, 5.0, 0.1), "goal": (8.0, 5.0, 0.0)})
     _, r, term, _, info = env.step(0)
     assert term and info["is_success"] and not info["collision"]
-    assert r > NHUnicycleEnv.GOAL_BONUS - 1
+    assert r > env.goal_bonus - 1
     # the heading matters unless its tolerance is None
     env.reset(options={"start": (7.65, 5.0, 0.0), "goal": (8.0, 5.0, 1.0)})
     assert not env.step(0)[2]
@@ -206,7 +207,8 @@ def test_malformed_reset_options(options, match):
     (dict(footprint=[(0, 0), (1, 1), (1, 0), (0, 1)]), "footprint.*not simple"),
     (dict(world={"bounds": (0, 0, 5, 5), "obstacles": [[(1, 1), (2, 2), (3, 3)]]}), "degenerate"),
     (dict(action_type="joystick"), "action_type"), (dict(n_rays=0), "n_rays"), (dict(max_range=-4), "max_range"),
-    (dict(render_mode="ascii"), "render_mode"),
+    (dict(render_mode="ascii"), "render_mode"), (dict(n_rays=10**9), "n_rays"), (dict(speed=10**400), "speed"),
+    (dict(turn_rate=100.0), "turn_rate"), (dict(step_cost=np.inf), "step_cost"),
 ])
 def test_bad_constructor_arguments(kwargs, match):
     with pytest.raises(ValueError, match=match):
@@ -216,13 +218,13 @@ def test_bad_constructor_arguments(kwargs, match):
 def test_actions_outside_the_space_are_refused():
     env = NHUnicycleEnv(world="empty")
     env.reset(seed=0)
-    for bad in (4, -1, 1.5, "0", None, True):
+    for bad in (4, -1, 1.5, "0", None, True, float("inf"), float("nan"), 2**70, np.array([1]), [0]):
         with pytest.raises(ValueError, match="action"):
             env.step(bad)
     env.step(np.int64(2))  # numpy integers are fine
     c = NHUnicycleEnv(world="empty", action_type="continuous")
     c.reset(seed=0)
-    for bad in ([1.5, 0.0], [0.0], [np.nan, 0.0], [[0.1, 0.2]], "go"):
+    for bad in ([1.5, 0.0], [0.0], [np.nan, 0.0], [[0.1, 0.2]], "go", [np.inf, 0.0], [2**2000, 0], None):
         with pytest.raises(ValueError, match="action"):
             c.step(bad)
 
@@ -304,8 +306,7 @@ def test_field_walls_block_and_enclosures_are_unreachable():
         distance_field(closed, (5.0, 5.0), radius=-0.1)
 
 
-@pytest.mark.skipif(not envs.nh_unicycle.HAVE_NUMBA, reason="numba not installed: only the numpy path exists")
-def test_compiled_observation_and_field_equal_reference(monkeypatch):
+def test_compiled_observation_and_field_equal_reference():
     env = NHUnicycleEnv(world="forest")
     env.reset(seed=4)
     rng = np.random.default_rng(0)
@@ -314,9 +315,42 @@ def test_compiled_observation_and_field_equal_reference(monkeypatch):
         env.pose = np.array([*rng.uniform(0, 10, 2), rng.uniform(-np.pi, np.pi)])
         fast = env._obs(*env.pose.tolist(), *env.goal.tolist())
         x, y = env.pose[:2]
-        assert f.at(x, y) == pytest.approx(f._at_python(x, y), abs=1e-12) or f._at_python(x, y) == np.inf
-        monkeypatch.setattr(envs.nh_unicycle, "HAVE_NUMBA", False)
-        ref = env._obs(*env.pose.tolist(), *env.goal.tolist())
-        monkeypatch.setattr(envs.nh_unicycle, "HAVE_NUMBA", True)
-        np.testing.assert_allclose(fast, ref, atol=1e-6)
-    assert f.at(-1.0, 5.0) == f._at_python(-1.0, 5.0) == np.inf
+        assert f.at(x, y) == pytest.approx(ref.field_at(f, x, y), abs=1e-12) or ref.field_at(f, x, y) == np.inf
+        np.testing.assert_allclose(fast, ref.observation(env, *env.pose.tolist(), *env.goal.tolist()), atol=1e-6)
+    assert f.at(-1.0, 5.0) == ref.field_at(f, -1.0, 5.0) == np.inf
+
+
+# ----------------------------------------------------------------------------- reward terms, vector envs
+
+def test_reward_terms_add_up_and_weights_are_arguments():
+    env = NHUnicycleEnv(world=BOX)
+    _, info = env.reset(seed=0, options={"start": (7.65, 5.0, 0.0), "goal": (8.0, 5.0, 0.0)})
+    assert info["reward_terms"] == {"progress": 0.0, "step": 0.0, "goal": 0.0, "collision": 0.0}
+    _, r, term, _, info = env.step(0)
+    t = info["reward_terms"]
+    assert term and t["goal"] == 10.0 and t["step"] == -0.01 and t["collision"] == 0.0
+    assert t["progress"] == pytest.approx(0.2, abs=1e-9) and sum(t.values()) == pytest.approx(r, abs=1e-12)
+    weighted = NHUnicycleEnv(world=BOX, progress_reward=2.0, step_cost=0.0, goal_bonus=1.0, collision_penalty=3.0)
+    weighted.reset(seed=0, options={"start": (2.0, 5.0, 0.0), "goal": (8.0, 5.0, 0.0)})
+    _, r, _, _, info = weighted.step(0)
+    assert r == pytest.approx(0.4, abs=1e-9) and set(info["reward_terms"]) == {"progress", "step", "goal", "collision"}
+    weighted.reset(options={"start": (9.7, 5.0, 0.0), "goal": (2.0, 5.0, 0.0)})
+    _, r, _, _, info = weighted.step(0)
+    assert r == -3.0 and info["reward_terms"]["collision"] == -3.0
+    with pytest.raises(ValueError, match="goal_bonus"):
+        NHUnicycleEnv(goal_bonus=-1.0)
+
+
+@pytest.mark.parametrize("mode", ["sync", "async"])
+@pytest.mark.parametrize("footprint", [None, 0.2], ids=["polygon", "disk"])
+def test_every_info_value_batches_in_vector_envs(mode, footprint):
+    for world in ["empty", "corridor", "maze", "bugtrap", "forest", "random"]:
+        envs_ = gym.make_vec("envs:NHUnicycle-v0", num_envs=2, vectorization_mode=mode, world=world,
+                             footprint=footprint)
+        envs_.reset(seed=1)
+        envs_.action_space.seed(1)
+        for _ in range(200):
+            _, _, _, _, info = envs_.step(envs_.action_space.sample())
+        assert info["pose"].shape == (2, 3) and info["goal"].shape == (2, 3)
+        assert info["is_success"].shape == (2,) and info["reward_terms"]["progress"].shape == (2,)
+        envs_.close()

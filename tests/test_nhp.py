@@ -10,10 +10,14 @@ from hypothesis import strategies as st
 
 import envs  # noqa: F401  (registers NHUnicycle-v0)
 from baselines import nhp
-from baselines.nhp import NHPPolicy, _euclid_estimate
+from baselines.nhp import NHPPolicy
+from baselines.nhp_lattice import euclid_estimate
 from baselines.planning import plan_cost
 from baselines.visibility import shortest_path
-from envs.unicycle import CollisionChecker, Footprint, action_velocities, integrate, wrap_angle
+from envs.angles import wrap_pi as wrap_angle
+from envs.collision import CollisionChecker
+from envs.footprint import Footprint
+from envs.kinematics import Action, action_velocities, integrate
 from envs.worlds import WORLDS, World
 
 EMPTY = WORLDS["empty"](None)
@@ -43,7 +47,7 @@ def check_plan(world, start, goal, r, footprint=None, tol=TOL):
     assert r.success, r.reason
     assert r.reason == ""
     assert r.poses.shape == (len(r.actions) + 1, 3)
-    assert set(r.actions.tolist()) <= {0, 1, 2, 3}
+    assert set(r.actions.tolist()) <= set(Action)
     assert r.cost == pytest.approx(plan_cost(r.actions, 0.1, 1.0))
     poses = replay_models(world, start, r.actions, footprint)
     np.testing.assert_allclose(poses[:, :2], r.poses[:, :2], atol=1e-9)
@@ -58,14 +62,14 @@ def test_straight_ahead_is_ten_forward_steps(heuristic):
     r = nhp.plan(EMPTY, (1, 5, 0), (3.1, 5, 0), heuristic=heuristic)
     check_plan(EMPTY, (1, 5, 0), (3.1, 5, 0), r)
     # 0.2 m a step: 9 steps stop 0.3 m short (outside the 0.2 m tolerance), 10 are 0.1 m short
-    assert r.actions.tolist() == [0] * 10 and r.cost == pytest.approx(1.0)
+    assert r.actions.tolist() == [Action.FWD] * 10 and r.cost == pytest.approx(1.0)
 
 
 @pytest.mark.parametrize("heuristic", nhp.HEURISTICS)
 def test_goal_behind_is_reversing(heuristic):
     r = nhp.plan(EMPTY, (5, 5, 0), (2.9, 5, 0), heuristic=heuristic)
     check_plan(EMPTY, (5, 5, 0), (2.9, 5, 0), r)
-    assert r.actions.tolist() == [1] * 10
+    assert r.actions.tolist() == [Action.REV] * 10
 
 
 @pytest.mark.parametrize("heuristic", nhp.HEURISTICS)
@@ -73,7 +77,7 @@ def test_turn_in_place(heuristic):
     # 90 degrees at 9 degrees a step, tolerance 15 degrees: 9 ccw steps (81 degrees) suffice
     r = nhp.plan(EMPTY, (5, 5, 0), (5, 5, math.pi / 2), heuristic=heuristic)
     check_plan(EMPTY, (5, 5, 0), (5, 5, math.pi / 2), r)
-    assert r.actions.tolist() == [2] * 9
+    assert r.actions.tolist() == [Action.CCW] * 9
 
 
 def test_start_at_goal_is_empty_plan():
@@ -84,7 +88,7 @@ def test_start_at_goal_is_empty_plan():
 def test_position_only_tolerance_ignores_heading():
     r = nhp.plan(EMPTY, (1, 5, 0), (3.1, 5, math.pi), goal_tolerance=(0.2, None))
     check_plan(EMPTY, (1, 5, 0), (3.1, 5, math.pi), r, tol=(0.2, None))
-    assert r.actions.tolist() == [0] * 10
+    assert r.actions.tolist() == [Action.FWD] * 10
 
 
 def test_sideways_goal_needs_turn_and_switch():
@@ -105,7 +109,7 @@ def test_euclidean_estimate_never_exceeds_a_found_cost(start, goal):
     r = nhp.plan(EMPTY, start, goal, heuristic="euclidean", max_expansions=20000)
     if not r.success:
         return
-    h = _euclid_estimate(goal[0] - start[0], goal[1] - start[1], start[2], -1, goal[2], 0.2,
+    h = euclid_estimate(goal[0] - start[0], goal[1] - start[1], start[2], -1, goal[2], 0.2,
                          math.radians(15), 2.0, math.pi / 2, 1.0)
     assert h <= r.cost + 1e-9
     # and the path length is at least the straight line less the tolerance
@@ -169,7 +173,7 @@ def test_policy_plays_plan_and_replans_after_a_detour():
     planned = policy.last_result
     assert planned.success
     # a detour the plan did not foresee: turn twice in place, then follow the policy
-    for a in (2, 2):
+    for a in (Action.CCW, Action.CCW):
         obs, _, terminated, truncated, info = env.step(a)
         assert not (terminated or truncated)
     for _ in range(500):
@@ -242,7 +246,7 @@ def test_bad_input_names_the_argument(kwargs, name):
 
 def test_heading_free_goal_may_be_a_point():
     r = nhp.plan(EMPTY, (1, 5, 0), (3.1, 5), goal_tolerance=(0.2, None))
-    assert r.success and r.actions.tolist() == [0] * 10
+    assert r.success and r.actions.tolist() == [Action.FWD] * 10
     with pytest.raises(ValueError, match="goal"):
         nhp.plan(EMPTY, (1, 5, 0), (3.1, 5))  # a heading tolerance needs a goal heading
 

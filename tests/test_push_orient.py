@@ -7,6 +7,8 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import envs  # noqa: F401
@@ -82,7 +84,7 @@ def test_true_orientation_in_belief_and_follows_formula():
         alpha = np.pi * float(np.float32(a))
         theta = float(np.mod(alpha + np.pi - F(alpha + np.pi - theta), 2 * np.pi))
         assert info["orientation"] == pytest.approx(theta, abs=1e-9)
-        d = np.abs(np.mod(info["belief"] - theta + np.pi, 2 * np.pi) - np.pi)
+        d = np.abs(np.mod(np.asarray(info["belief"]) - theta + np.pi, 2 * np.pi) - np.pi)
         assert d.min() < 1e-9
 
 
@@ -200,7 +202,7 @@ def test_physics_mode_follows_simulation_and_reports_agreement():
         assert info["is_success"]
         # the physical orientation is one of the analytic belief's orientations
         if info["physics_agrees"]:
-            d = np.abs(np.mod(info["belief"] - info["orientation"] + np.pi, 2 * np.pi) - np.pi)
+            d = np.abs(np.mod(np.asarray(info["belief"]) - info["orientation"] + np.pi, 2 * np.pi) - np.pi)
             assert d.min() < np.radians(1.0)
     assert agree >= 9  # 10 pushes
 
@@ -215,3 +217,166 @@ def test_physics_push_frames_for_gifs():
     assert frames[0].shape == (120, 120, 3) and frames[0].dtype == np.uint8
     assert not np.array_equal(frames[0], frames[-1])  # the pusher moved
     assert env.render().shape == (400, 400, 3)
+
+
+# --------------------------------------------------------------------------- vector envs
+
+_VECTOR_MODES = [dict(mode=m, action_type=a, part=p) for m in ("push", "squeeze")
+                 for a in ("continuous", "discrete") for p in ("pentagon", "random")]
+_FAST_PHYSICS = dict(physics="pymunk", physics_kwargs={"n_support": 4, "pusher_speed": 1.0})
+
+
+def _vector_rollout(kwargs, vectorization_mode, steps=200):
+    vec = gym.make_vec("envs:PushOrient-v0", num_envs=3, vectorization_mode=vectorization_mode, **kwargs)
+    try:
+        vec.action_space.seed(1)
+        obs, info = vec.reset(seed=0)
+        assert info["belief"].dtype == object and all(b is None for b in info["belief"])
+        ends = 0
+        for _ in range(steps):
+            obs, rew, term, trunc, info = vec.step(vec.action_space.sample())
+            assert obs.shape == (3, vec.single_observation_space.shape[0])
+            assert info["optimal_pushes"].dtype.kind == "i" and info["belief"].shape == (3,)
+            for b, present in zip(info["belief"], info["_belief"]):
+                assert b is None or (isinstance(b, tuple) and len(b) >= 1)
+            ends += int(np.sum(term | trunc))
+        assert ends > 0  # the episodes ended and autoreset mixed reset and step infos
+        return info
+    finally:
+        vec.close()
+
+
+@pytest.mark.parametrize("vectorization_mode", ["sync", "async"])
+@pytest.mark.parametrize("physics", ["analytic", "pymunk"])
+@pytest.mark.parametrize("kwargs", _VECTOR_MODES, ids=lambda k: "-".join(k.values()))
+def test_vector_envs_batch_every_info(kwargs, physics, vectorization_mode):
+    """200 random steps of 3 envs: every info value batches (a belief array whose length
+    changed broke Gymnasium's stacking), through autoresets."""
+    info = _vector_rollout({**kwargs, **(_FAST_PHYSICS if physics == "pymunk" else {})}, vectorization_mode)
+    assert np.all(info["goldberg_pushes"] >= 1)
+    assert ("physics_agrees" in info) == (physics == "pymunk")
+
+
+# --------------------------------------------------------------------------- solvable parts
+
+
+@pytest.mark.parametrize("seed", [5936, 6643, 7594])
+def test_random_discrete_parts_are_solvable_on_the_grid(seed):
+    """These training seeds first draw near-rectangles that no plan of 20 pushes orients on 36
+    directions: the env draws again, and the oracle plays the grid optimum."""
+    from baselines.goldberg import GoldbergPolicy
+
+    env = gym.make("PushOrient-v0", part="random", action_type="discrete", n_angles=36)
+    obs, info = env.reset(seed=seed)
+    part = env.unwrapped.part.copy()
+    env.reset(seed=seed + 1)
+    obs, info = env.reset(seed=seed)
+    np.testing.assert_array_equal(env.unwrapped.part, part)  # redrawing stays deterministic
+    assert info["optimal_pushes"] >= info["goldberg_pushes"] >= 1
+    pol = GoldbergPolicy(env)
+    pol.reset(obs, info)
+    done = False
+    while not done:
+        obs, r, term, trunc, info = env.step(pol.act(obs, info))
+        done = term or trunc
+    assert info["is_success"] and pol.result.success
+    assert info["pushes"] == info["optimal_pushes"]
+
+
+def test_seed_5936_first_draw_is_unsolvable_on_36_directions():
+    from gymnasium.utils import seeding
+
+    from envs.optimal_plans import shortest_grid_plan
+    from envs.parts import random_part
+
+    rng, _ = seeding.np_random(5936)
+    F = push_function(random_part(rng))
+    assert shortest_grid_plan(F, 36) is None and len(shortest_grid_plan(F, 72)) >= 1
+
+
+def test_unsolvable_fixed_part_reports_and_oracle_does_not_raise():
+    from baselines.goldberg import GoldbergPolicy
+
+    with pytest.warns(UserWarning, match="no plan"):
+        env = gym.make("PushOrient-v0", part="pentagon", action_type="discrete", n_angles=3)
+    obs, info = env.reset(seed=0)
+    assert info["optimal_pushes"] == -1 and info["goldberg_pushes"] >= 1
+    pol = GoldbergPolicy(env)
+    pol.reset(obs, info)
+    assert not pol.result.success and "no plan" in pol.result.reason and pol.result.method == "none"
+    done = False
+    while not done:
+        obs, r, term, trunc, info = env.step(pol.act(obs, info))
+        done = term or trunc
+    assert trunc and not info["is_success"]
+
+
+def test_optimal_pushes_is_the_grid_optimum_in_discrete_mode():
+    env = gym.make("PushOrient-v0", part="pentagon", action_type="discrete", n_angles=4)
+    info = env.reset(seed=0)[1]
+    assert info["optimal_pushes"] > info["goldberg_pushes"]  # 4 directions cost pushes
+    info = gym.make("PushOrient-v0", part="pentagon").reset(seed=0)[1]
+    assert info["optimal_pushes"] == info["goldberg_pushes"]
+
+
+# --------------------------------------------------------------------------- malformed input
+
+
+@pytest.mark.parametrize("physics_kwargs, physics", [
+    ({"a": 1}, "analytic"), ({"a": 1}, "pymunk"), (0, "analytic"), ("", "pymunk"),
+    ([("mu_table", 0.5)], "pymunk"), ({"mu_table": 0.5}, "analytic"), ({"mu_table": -1.0}, "pymunk"),
+])
+def test_bad_physics_kwargs_name_it(physics_kwargs, physics):
+    with pytest.raises((ValueError, TypeError), match="physics_kwargs"):
+        gym.make("PushOrient-v0", physics=physics, physics_kwargs=physics_kwargs)
+    with pytest.raises((ValueError, TypeError), match="physics_kwargs"):
+        gym.make("PushOrient-v0", part="random", physics=physics, physics_kwargs=physics_kwargs)
+
+
+@pytest.mark.parametrize("options, match", [
+    ({"com": [[0, 0]]}, "com"), ({"com": (0.0, 0.0, 0.0)}, "com"), ({"orientation": [1.0]}, "orientation"),
+    ({"orientation": "1.0"}, "orientation"), ({"orientation": True}, "orientation"),
+    ({"part": "random", "com": (0.0, 0.0)}, "com"),
+])
+def test_malformed_reset_options_are_refused(options, match):
+    env = gym.make("PushOrient-v0")
+    with pytest.raises(ValueError, match=match):
+        env.reset(seed=0, options=options)
+
+
+@pytest.mark.parametrize("kwargs, action", [
+    (dict(), "0.5"), (dict(), [[0.1], [0.2, 0.3]]), (dict(), True), (dict(action_type="discrete"), True),
+    (dict(action_type="discrete"), "3"), (dict(action_type="discrete"), np.array([1, 2])),
+])
+def test_malformed_actions_are_refused(kwargs, action):
+    env = gym.make("PushOrient-v0", **kwargs)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="action"):
+        env.step(action)
+
+
+def test_random_part_refuses_a_com():
+    with pytest.raises(ValueError, match="com"):
+        gym.make("PushOrient-v0", part="random", com=(0.0, 0.0))
+
+
+@settings(max_examples=200)
+@given(action_type=st.sampled_from(["continuous", "discrete"]),
+       x=st.one_of(st.integers(-3, 80), st.floats(-2, 2, width=32), st.just(float("nan")), st.just(float("inf"))))
+def test_step_accepts_exactly_what_the_action_space_contains(action_type, x):
+    env = gym.make("PushOrient-v0", action_type=action_type, n_angles=72).unwrapped
+    env.reset(seed=0)
+    space = env.action_space
+    if action_type == "discrete":
+        action = x if isinstance(x, int) else np.float32(x)
+        inside = isinstance(x, int) and space.contains(x)
+    else:
+        action = np.array([x], dtype=np.float32)
+        inside = space.contains(action)
+    try:
+        env.step(action)
+        accepted = True
+    except ValueError as exc:
+        assert "action" in str(exc)
+        accepted = False
+    assert accepted == inside

@@ -9,7 +9,8 @@ from shapely.geometry import Polygon
 
 from envs.orienting import predict_orientation, push_function
 from envs.parts import PARTS, random_part
-from envs.push_physics import PushOutcome, PushSimulator, _support_points
+from envs.friction_support import support_points
+from envs.push_physics import PushOutcome, PushSimulator
 
 DEG = math.pi / 180.0
 
@@ -88,7 +89,7 @@ def test_support_points_centre_on_any_com(seed, n):
     rng = np.random.default_rng(seed)
     poly = Polygon(random_part(rng))
     centre = np.array(poly.centroid.coords[0]) + rng.uniform(-0.05, 0.05, 2)
-    pts, w = _support_points(poly, n, centre)
+    pts, w = support_points(poly, n, centre)
     assert pts.shape == (n, 2) and w.shape == (n,)
     assert w.sum() == pytest.approx(1.0)
     assert np.allclose(w @ pts, centre, atol=1e-9)

@@ -14,7 +14,8 @@ import yaml
 
 import envs  # noqa: F401
 from baselines.policies import PPOPolicy
-from training import retrain_pretrained, train
+from envs.cli import parse_env_kwargs
+from training import hyperparameters, retrain_pretrained, train
 
 ROOT = Path(__file__).resolve().parent.parent
 QUICK = ["--n-envs", "2", "--eval-episodes", "2", "--no-progress", "--quiet"]
@@ -36,7 +37,7 @@ def smoke_run(tmp_path_factory):
 
 
 def test_parse_env_kwargs_literals_and_strings():
-    kw = train.parse_env_kwargs(["n_angles=24", "part=random", "goal_tolerance=(0.2, None)", "name='x y'",
+    kw = parse_env_kwargs(["n_angles=24", "part=random", "goal_tolerance=(0.2, None)", "name='x y'",
                                  "flag=True", "expr=a=b"])
     assert kw == {"n_angles": 24, "part": "random", "goal_tolerance": (0.2, None), "name": "x y",
                   "flag": True, "expr": "a=b"}
@@ -45,7 +46,76 @@ def test_parse_env_kwargs_literals_and_strings():
 @pytest.mark.parametrize("bad", ["n_angles", "=3", "1x=2", "a b=3"])
 def test_parse_env_kwargs_rejects_malformed(bad):
     with pytest.raises(ValueError, match="--env-kwargs"):
-        train.parse_env_kwargs([bad])
+        parse_env_kwargs([bad])
+
+
+def test_parse_env_kwargs_rejects_a_key_given_twice():
+    with pytest.raises(ValueError, match="--env-kwargs: 'part' is given twice"):
+        parse_env_kwargs(["part=square", "part=random"])
+
+
+def test_repeated_flags_add_up():
+    args = train.build_parser().parse_args(["--env", "PushOrient-v0", "--env-kwargs", "part=pentagon",
+                                            "--env-kwargs", "action_type=discrete", "n_angles=24",
+                                            "--hyperparams", "ent_coef=0.0", "--hyperparams", "n_epochs=2"])
+    assert parse_env_kwargs(args.env_kwargs) == {"part": "pentagon", "action_type": "discrete", "n_angles": 24}
+    assert parse_env_kwargs(args.hyperparams, "--hyperparams") == {"ent_coef": 0.0, "n_epochs": 2}
+
+
+def test_env_kwargs_are_checked_against_the_constructor():
+    from envs.cli import check_env_kwargs, env_parameters
+
+    assert "n_angles" in env_parameters("PushOrient-v0") and "render_mode" in env_parameters("envs:PushOrient-v0")
+    kw = {"part": "square", "max_episode_steps": 5}  # gym.make's own keywords are accepted too
+    assert check_env_kwargs("PushOrient-v0", kw) is kw
+    with pytest.raises(ValueError, match="--env-kwargs: PushOrient-v0 has no parameter 'world'"):
+        check_env_kwargs("PushOrient-v0", {"part": "square", "world": "maze"})
+
+
+def test_unknown_env_kwarg_in_a_later_flag_is_named(capsys):
+    with pytest.raises(SystemExit):
+        train.main(["--env", "PushOrient-v0", "--env-kwargs", "part=square", "--env-kwargs", "colour=3"])
+    assert "--env-kwargs: PushOrient-v0 has no parameter 'colour'" in capsys.readouterr().err
+
+
+def test_normalize_and_schedule_forms():
+    assert hyperparameters.normalize_kwargs({"normalize": True}) == {}
+    assert hyperparameters.normalize_kwargs({}) is None and hyperparameters.normalize_kwargs({"normalize": False}) is None
+    assert hyperparameters.normalize_kwargs({"normalize": "dict(norm_obs=False)"}) == {"norm_obs": False}
+    kw = hyperparameters.ppo_kwargs({"clip_range": "lin_0.2", "clip_range_vf": 0.1, "n_envs": 4, "policy": "MlpPolicy"})
+    assert kw["clip_range"](0.25) == pytest.approx(0.05) and kw["clip_range_vf"] == 0.1 and set(kw) == {
+        "clip_range", "clip_range_vf"}
+    assert hyperparameters.jsonable(kw) == {"clip_range": "lin_0.2", "clip_range_vf": 0.1}
+    with pytest.raises(ValueError, match="learning_rate='exp_1e-3'"):
+        hyperparameters.ppo_kwargs({"learning_rate": "exp_1e-3"})
+
+
+@pytest.mark.parametrize("text", ["__import__('os')", "dict(a=().__class__)", "open('x')", "nn.__dict__"])
+def test_hyperparameter_strings_allow_only_known_names(text):
+    with pytest.raises(ValueError, match="hyperparams"):
+        hyperparameters.evaluate_expression(text)
+
+
+def test_policy_kwargs_resolve_torch_and_the_feature_extractor():
+    import torch.nn as nn
+
+    from training.features import CircularPushFeatures
+
+    kw = hyperparameters.evaluate_expression("dict(activation_fn=nn.Tanh, features_extractor_class=CircularPushFeatures)")
+    assert kw == {"activation_fn": nn.Tanh, "features_extractor_class": CircularPushFeatures}
+
+
+def test_agents_pickled_with_the_old_extractor_path_load():
+    """push_orient_random names training.train.CircularPushFeatures: that path still answers."""
+    from stable_baselines3 import PPO
+
+    from training.features import CircularPushFeatures
+
+    model = ROOT / "training" / "pretrained" / "push_orient_random" / "model.zip"
+    if not model.is_file():
+        pytest.skip("push_orient_random not shipped")
+    assert train.CircularPushFeatures is CircularPushFeatures
+    assert type(PPO.load(model, device="cpu").policy.features_extractor) is CircularPushFeatures
 
 
 def test_hyperparams_file_entries_are_valid_ppo_arguments():
@@ -54,15 +124,15 @@ def test_hyperparams_file_entries_are_valid_ppo_arguments():
 
     from stable_baselines3 import PPO
 
-    table = yaml.safe_load(train.DEFAULT_HYPERPARAMS.read_text())
+    table = yaml.safe_load(hyperparameters.DEFAULT_HYPERPARAMS.read_text())
     assert "PushOrient-v0" in table and "NHUnicycle-v0" in table  # the keys rl-zoo3 reads
     accepted = set(inspect.signature(PPO.__init__).parameters)
     for key, entry in table.items():
         env_id = key.split("/")[0]
         assert env_id in gym.registry, key
-        kw = train.ppo_kwargs(entry)
+        kw = hyperparameters.ppo_kwargs(entry)
         assert set(kw) <= accepted, (key, set(kw) - accepted)
-        assert train.normalize_kwargs(entry) is None or isinstance(train.normalize_kwargs(entry), dict)
+        assert hyperparameters.normalize_kwargs(entry) is None or isinstance(hyperparameters.normalize_kwargs(entry), dict)
         # a rollout must split into whole mini-batches
         assert entry["n_steps"] * entry["n_envs"] % entry["batch_size"] == 0, key
         if env_id == "PushOrient-v0":
@@ -73,17 +143,17 @@ def test_hyperparams_file_entries_are_valid_ppo_arguments():
 
 
 def test_variant_selection():
-    key, _ = train.load_hyperparams("PushOrient-v0", {"part": "random"})
+    key, _ = hyperparameters.load_hyperparams("PushOrient-v0", {"part": "random"})
     assert key == "PushOrient-v0/random"
-    key, entry = train.load_hyperparams("envs:PushOrient-v0", {"part": "square"})
+    key, entry = hyperparameters.load_hyperparams("envs:PushOrient-v0", {"part": "square"})
     assert key == "PushOrient-v0" and entry["env_kwargs"]["part"] == "pentagon"
-    assert train.load_hyperparams("PushOrient-v0", {}, variant="random")[0] == "PushOrient-v0/random"
+    assert hyperparameters.load_hyperparams("PushOrient-v0", {}, variant="random")[0] == "PushOrient-v0/random"
     with pytest.raises(ValueError, match="--variant"):
-        train.load_hyperparams("PushOrient-v0", {}, variant="nope")
+        hyperparameters.load_hyperparams("PushOrient-v0", {}, variant="nope")
 
 
 def test_linear_schedule():
-    f = train.ppo_kwargs({"learning_rate": "lin_1e-3"})["learning_rate"]
+    f = hyperparameters.ppo_kwargs({"learning_rate": "lin_1e-3"})["learning_rate"]
     assert f(1.0) == pytest.approx(1e-3) and f(0.5) == pytest.approx(5e-4) and f(0.0) == 0.0
 
 
@@ -91,7 +161,8 @@ def test_circular_push_features_rotate_with_the_world():
     """Rotating the world (shifting the belief by k bins) shifts the features by k bins."""
     import torch
 
-    cls = train.circular_push_features_class()
+    from training.features import CircularPushFeatures as cls
+
     env = gym.make("PushOrient-v0", part="random", action_type="discrete", n_angles=36)
     ext = cls(env.observation_space, channels=4, layers=2)
     obs, _ = env.reset(seed=2)
@@ -118,6 +189,7 @@ def test_smoke_training_writes_a_model_that_loads_and_acts(smoke_run):
     assert (smoke_run / "vecnormalize.pkl").is_file()  # the entry normalises rewards
     assert (smoke_run / "checkpoints" / "model_512_steps.zip").is_file()
     assert (smoke_run / "eval" / "evaluations.npz").is_file()
+    assert (smoke_run / "best" / "vecnormalize.pkl").is_file()  # saved with the best model
     policy = PPOPolicy.load(smoke_run)
     env = policy.make_env()
     obs, info = env.reset(seed=0)
@@ -224,7 +296,7 @@ def test_cli_subprocess_unknown_env_nonzero_exit():
 def test_rl_zoo3_reads_the_hyperparameter_file(tmp_path):
     pytest.importorskip("rl_zoo3")
     r = subprocess.run([sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", "PushOrient-v0",
-                        "--gym-packages", "envs", "--conf-file", str(train.DEFAULT_HYPERPARAMS), "-n", "2000",
+                        "--gym-packages", "envs", "--conf-file", str(hyperparameters.DEFAULT_HYPERPARAMS), "-n", "2000",
                         "--log-folder", str(tmp_path), "--eval-freq", "-1"],
                        cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]

@@ -1,4 +1,4 @@
-"""Unicycle model: footprint, exact arcs, continuous collision checks (vs brute force), lidar."""
+"""Unicycle models: footprint, actions and exact arcs, continuous collision checks (vs brute force), lidar."""
 
 import math
 
@@ -7,9 +7,15 @@ import pytest
 import shapely
 from hypothesis import given, settings, strategies as st
 
-from envs.unicycle import (ACTIONS, DEFAULT_FOOTPRINT, HAVE_NUMBA, CollisionChecker, Footprint, _arc_poses_kernel,
-                           _lidar_numpy, action_velocities, integrate, lidar, wrap_angle)
-from envs.worlds import World, clearance, make_world
+import reference_kernels as ref
+from envs.angles import wrap_pi as wrap_angle
+from envs.collision import CollisionChecker, check_pose
+from envs.footprint import DEFAULT_FOOTPRINT, Footprint
+from envs.grid import clearance
+from envs.jit import HAVE_NUMBA
+from envs.kinematics import ACTIONS, Action, action_velocities, arc_poses, integrate
+from envs.lidar import lidar
+from envs.worlds import World, make_world
 
 L_SHAPE = [(-0.2, -0.2), (0.4, -0.2), (0.4, 0.1), (0.1, 0.1), (0.1, 0.4), (-0.2, 0.4)]
 
@@ -38,6 +44,8 @@ def test_bad_footprints(spec, match):
 
 def test_action_numbering():
     assert ACTIONS == ("fwd", "rev", "ccw", "cw")
+    assert [int(a) for a in (Action.FWD, Action.REV, Action.CCW, Action.CW)] == [0, 1, 2, 3]
+    assert action_velocities(Action.CW, 2.0, 1.5) == (0.0, -1.5)
     assert [action_velocities(a, 2.0, 1.5) for a in range(4)] == [(2.0, 0.0), (-2.0, 0.0), (0.0, 1.5), (0.0, -1.5)]
     with pytest.raises(ValueError, match="action"):
         action_velocities(4, 2.0, 1.5)
@@ -88,7 +96,7 @@ def test_motion_checks_never_optimistic_and_tight(name, fp):
     for _ in range(80):
         p = np.array([rng.uniform(0, 10), rng.uniform(0, 10), rng.uniform(-np.pi, np.pi)])
         if rng.random() < 0.5:
-            v, om = action_velocities(int(rng.integers(4)), 2.0, np.pi / 2)
+            v, om = action_velocities(Action(int(rng.integers(4))), 2.0, np.pi / 2)
         else:
             v, om = rng.uniform(-2, 2), rng.uniform(-np.pi / 2, np.pi / 2)
         hit, gap = brute_force_hits(w, cc.footprint, p, v, om, 0.1)
@@ -148,6 +156,23 @@ def test_checker_validation():
         CollisionChecker(make_world("empty"), margin=-1)
 
 
+def test_check_pose_wraps_and_names_the_argument():
+    cc = CollisionChecker(make_world("empty"))
+    np.testing.assert_allclose(check_pose((5, 5, 3 * np.pi), "start", cc), (5, 5, np.pi))
+    np.testing.assert_allclose(check_pose((5, 5), "goal", cc, need_heading=False), (5, 5, 0))
+    for bad, why in [((5, 5), "expected"), ((np.inf, 5, 0), "finite"), ((11, 5, 0), "outside"),
+                     ((0.1, 5, 0), "collision"), ("here", "expected"), ((10**400, 5, 0), "expected")]:
+        with pytest.raises(ValueError, match=f"start: .*{why}"):
+            check_pose(bad, "start", cc)
+
+
+def test_big_turns_are_cut_into_half_turns_at_most():
+    # a full turn in one step: the sagitta bound needs sub-steps of at most pi
+    cc = CollisionChecker(make_world("empty"), 0.2)
+    assert cc.sweep_margin(0.0, 2 * np.pi, 1.0)[0] >= 2
+    assert cc.sweep_margin(0.0, 0.0, 1.0) == (1, 0.0)
+
+
 def analytic_box_ranges(x, y, th, n, W, H, max_range):
     out = []
     for k in range(n):
@@ -177,7 +202,7 @@ def test_lidar_sees_obstacles():
     np.testing.assert_allclose(r, [3.0, 3.0, 1.0, 3.0])  # capped; ray 2 points east
 
 
-needs_numba = pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed: only the numpy path exists")
+needs_numba = pytest.mark.skipif(not HAVE_NUMBA, reason="ENVS_NO_NUMBA set: the kernels run interpreted")
 
 
 @needs_numba
@@ -189,10 +214,9 @@ def test_compiled_checks_equal_numpy_reference(name, fp):
     p = np.column_stack([rng.uniform(0, 10, (400, 2)), rng.uniform(-np.pi, np.pi, 400)])
     for v, om in [(2.0, 0.0), (-2.0, 0.0), (0.0, np.pi / 2), (1.3, -1.1), (0.0, 0.0)]:
         n, d = cc.sweep_margin(v, om, 0.1)
-        poses = cc._arc_poses(p, v, om, 0.1, n)
-        assert np.array_equal(cc._free(poses, d), cc._free_numpy(poses, d))
-        if v or om:
-            assert np.allclose(_arc_poses_kernel(*p[0], v, om, 0.1, n), poses[:1])
+        poses = ref.arc_poses(p, v, om, 0.1, n)
+        assert np.array_equal(cc._free(poses, d), ref.free(cc, poses, d))
+        np.testing.assert_allclose(arc_poses(p, v, om, 0.1, n), poses, atol=1e-12)
 
 
 @needs_numba
@@ -202,7 +226,7 @@ def test_compiled_lidar_and_clearance_equal_reference(name):
     rng = np.random.default_rng(12)
     for q in np.column_stack([rng.uniform(0, 10, (200, 2)), rng.uniform(-np.pi, np.pi, 200)]):
         # points inside obstacles included: they see the obstacle's own walls in both paths
-        np.testing.assert_allclose(lidar(w, q, 32, 4.0), _lidar_numpy(w, *q, 32, 4.0), atol=1e-12)
+        np.testing.assert_allclose(lidar(w, q, 32, 4.0), ref.lidar(w, *q, 32, 4.0), atol=1e-12)
     pts = rng.uniform(-0.5, 10.5, (2000, 2))
     xmin, ymin, xmax, ymax = w.bounds
     walls = np.maximum(np.minimum.reduce([pts[:, 0] - xmin, xmax - pts[:, 0], pts[:, 1] - ymin, ymax - pts[:, 1]]), 0)

@@ -13,8 +13,12 @@ and ignores the other keys. ``--variant VARIANT`` picks one; without it the entr
 agree with most of the given ``--env-kwargs`` and contradict none is chosen (ties: the env
 id's own entry), so ``--env-kwargs part=random`` trains with ``PushOrient-v0/random``.
 
+The file and its parser are ``training.hyperparameters``; ``--hyperparams KEY=VALUE``
+overrides entries of the chosen one.
+
 ``--env-kwargs`` values are Python literals (``n_angles=36``, ``goal_tolerance=(0.2,None)``);
-anything that does not parse as one is taken as a string (``part=random``).
+anything that does not parse as one is taken as a string (``part=random``). The flag may be
+repeated (the items add up); a key the env's constructor does not take is an error naming it.
 
 The run directory ``--out DIR`` receives ``model.zip``, ``vecnormalize.pkl`` (when the
 hyperparameters normalise), ``config.json`` (env id and kwargs, hyperparameters, seed,
@@ -25,12 +29,25 @@ run), ``checkpoints/``, ``best/`` (the EvalCallback's best model, with its norma
 ``--init-from RUN_OR_CHECKPOINT`` starts a new run from another run's weights and observation
 statistics (a curriculum, e.g. random worlds first, then the maze); ``config.json`` records
 the source and its own config under ``init_from``.
+
+Protocol (``training.protocol``): ``config.json``'s ``protocol`` records the training seeds
+(``train_seeds``: ``{"mode": "streams", "start": seed, "stop": seed + n_envs (+1 with
+--warm-start)}``, or ``{"mode": "levels", ...}`` with ``--train-levels N``: every training
+episode is one of N fixed levels, Procgen's ``num_levels``), the selection seeds of the
+evaluation (``selection_seeds``: ``[10000, 10000 + --eval-episodes)``, the same episodes at
+every evaluation) and ``heldout_seed_start`` (100000), where tests begin. The evaluation
+(``training.evaluation.SeededEvalCallback``) logs success and the length ratio to the oracle
+in ``eval/evaluations.npz`` and ``eval/curve.csv`` (``python -m training.curves`` draws them).
+
+Warm start (``training.imitation``): ``--warm-start bc`` fits the policy to
+``--bc-episodes`` oracle episodes for ``--bc-epochs`` epochs before PPO (``dagger``: then
+``--dagger-rounds - 1`` rounds of the learner's own episodes, labelled by the expert);
+``config.json``'s ``warm_start`` records how, with the losses.
 """
 
 from __future__ import annotations
 
 import argparse
-import ast
 import json
 import os
 import platform
@@ -38,204 +55,28 @@ import shlex
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
-import yaml
-
-DEFAULT_HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams" / "ppo.yml"
-
-# Keys of an rl-zoo3 entry that configure the run rather than the PPO constructor.
-_RUN_KEYS = (
-    "n_envs",
-    "n_timesteps",
-    "policy",
-    "normalize",
-    "env_kwargs",
-    "monitor_kwargs",
-    "env_wrapper",
-    "callback",
-    "frame_stack",
-    "normalize_kwargs",
+from envs.cli import add_env_kwargs_argument, canonical_env_id, check_env_id, check_env_kwargs, parse_env_kwargs
+from training.hyperparameters import (
+    DEFAULT_HYPERPARAMS,
+    jsonable,
+    load_hyperparams,
+    normalize_kwargs,
+    ppo_kwargs,
 )
 
-
-def parse_env_kwargs(items: list[str] | None, flag: str = "--env-kwargs") -> dict[str, Any]:
-    """Parse ``KEY=VALUE`` strings: VALUE as a Python literal, else as a plain string.
-
-    Raises ``ValueError`` naming ``flag`` for an item without ``=`` or with an
-    empty or non-identifier key.
-    """
-    out: dict[str, Any] = {}
-    for item in items or []:
-        if "=" not in item:
-            raise ValueError(f"{flag}: expected KEY=VALUE, got {item!r}")
-        key, value = item.split("=", 1)
-        key = key.strip()
-        if not key.isidentifier():
-            raise ValueError(f"{flag}: {key!r} in {item!r} is not a valid keyword name")
-        try:
-            out[key] = ast.literal_eval(value)
-        except (ValueError, SyntaxError):
-            # A bare word such as `random` or `maze` is meant as a string.
-            out[key] = value
-    return out
-
-
-def canonical_env_id(env_id: str) -> str:
-    """``envs:PushOrient-v0`` -> ``PushOrient-v0`` (the hyperparameter key and config id)."""
-    return env_id.split(":", 1)[1] if ":" in env_id else env_id
-
-
-def check_env_id(env_id: str) -> str:
-    """Return the canonical id, or raise ``ValueError`` naming ``--env`` if it is unknown."""
-    import gymnasium as gym
-
-    import envs  # noqa: F401  (registers the ids)
-
-    cid = canonical_env_id(env_id)
-    if cid not in gym.registry:
-        known = sorted(k for k in gym.registry if k.startswith(("PushOrient", "NHUnicycle")))
-        raise ValueError(f"--env: unknown environment id {env_id!r}; this package provides {known}")
-    return cid
-
-
-def load_hyperparams(env_id: str, env_kwargs: dict | None = None, variant: str | None = None,
-                     path: str | os.PathLike = DEFAULT_HYPERPARAMS) -> tuple[str, dict]:
-    """Return ``(key, entry)`` from an rl-zoo3 style YAML file (see the module docstring)."""
-    with open(path) as f:
-        table = yaml.safe_load(f) or {}
-    env_id = canonical_env_id(env_id)
-    if variant is not None:
-        key = f"{env_id}/{variant}"
-        if key not in table:
-            variants = sorted(k.split("/", 1)[1] for k in table if k.startswith(env_id + "/"))
-            raise ValueError(f"--variant: no entry {key!r} in {path}; variants of {env_id}: {variants}")
-        return key, dict(table[key])
-    # The entry agreeing with most of the given kwargs and contradicting none; ties go to
-    # the env id's own entry (so `part=random` picks PushOrient-v0/random).
-    given = env_kwargs or {}
-    best, best_score = None, -1
-    for key in [env_id] + sorted(k for k in table if k.startswith(env_id + "/")):
-        if key not in table:
-            continue
-        vk = table[key].get("env_kwargs") or {}
-        if any(k in vk and vk[k] != v for k, v in given.items()):
-            continue
-        score = sum(1 for k in given if k in vk)
-        if score > best_score:
-            best, best_score = key, score
-    if best is None and env_id in table:
-        best = env_id
-    if best is not None:
-        return best, dict(table[best])
-    raise ValueError(f"--env: no hyperparameters for {env_id!r} in {path}")
-
-
-def linear_schedule(initial: float):
-    """rl-zoo3's ``lin_X``: X at the start of training, falling linearly to 0."""
-
-    def schedule(progress_remaining: float) -> float:
-        return progress_remaining * initial
-
-    schedule.initial = initial  # for config.json
-    return schedule
-
-
-def _eval_expr(text: str):
-    """rl-zoo3 evaluates ``policy_kwargs`` strings; we allow only dicts of literals, torch.nn
-    and this module's feature extractors."""
-    import torch.nn as nn
-
-    import importlib
-
-    # from the importable module, also under `python -m training.train` (where this one is
-    # __main__), so that saved models refer to training.train.CircularPushFeatures
-    home = importlib.import_module("training.train")
-    names = {"dict": dict, "nn": nn, "list": list, "tuple": tuple,
-             "CircularPushFeatures": home.circular_push_features_class()}
-    tree = ast.parse(text, mode="eval")
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Name) and node.id not in (*names, "True", "False", "None"):
-            raise ValueError(f"hyperparams: name {node.id!r} not allowed in {text!r}")
-    return eval(compile(tree, "<hyperparams>", "eval"), {"__builtins__": {}}, names)
-
-
-_CIRCULAR = None
-
-
-def circular_push_features_class():
-    """``CircularPushFeatures``: a features extractor for PushOrient-v0 that sees the world frame.
-
-    The observation holds the belief ``b`` over world orientations and the part's potential
-    ``r`` over part-frame angles, on the same ``n_bins`` grid. A part at orientation
-    ``theta_j`` presents ``r(psi - theta_j)`` at world angle ``psi``, so the belief-weighted
-    circular convolution ``m = (b * r) / |b|`` (via FFT) is the potential seen in the world
-    frame, averaged over the possible orientations. Circular 1-D convolutions over
-    ``[b, m]`` then give features that rotate with the world, as push directions do; the
-    MLP heads on top map them to the push angles. Built lazily so that importing this
-    module needs no torch.
-    """
-    global _CIRCULAR
-    if _CIRCULAR is not None:
-        return _CIRCULAR
-    import torch
-    import torch.nn as nn
-    from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
-
-    class CircularPushFeatures(BaseFeaturesExtractor):
-        def __init__(self, observation_space, channels: int = 16, layers: int = 3, kernel: int = 9):
-            n = observation_space.shape[0] // 2
-            super().__init__(observation_space, features_dim=channels * n)
-            self.n = n
-            mods, c_in = [], 2
-            for _ in range(layers):
-                mods += [nn.Conv1d(c_in, channels, kernel, padding=kernel // 2, padding_mode="circular"), nn.ReLU()]
-                c_in = channels
-            self.net = nn.Sequential(*mods)
-
-        def forward(self, obs):
-            b, r = obs[:, : self.n], obs[:, self.n:]
-            m = torch.fft.irfft(torch.fft.rfft(b) * torch.fft.rfft(r), n=self.n)
-            m = m / b.sum(dim=1, keepdim=True).clamp(min=1.0)
-            return self.net(torch.stack([b, m], dim=1)).flatten(1)
-
-    CircularPushFeatures.__module__ = "training.train"
-    CircularPushFeatures.__qualname__ = "CircularPushFeatures"
-    _CIRCULAR = CircularPushFeatures
-    return _CIRCULAR
+__all__ = ["build_parser", "main", "make_vec", "resolve_init", "versions"]
 
 
 def __getattr__(name):
-    # PPO.load unpickles the extractor as training.train.CircularPushFeatures
+    # Agents saved before training/features.py existed (training/pretrained/push_orient_random)
+    # pickle their extractor as training.train.CircularPushFeatures; loaded lazily so that
+    # this module imports without torch.
     if name == "CircularPushFeatures":
-        return circular_push_features_class()
-    raise AttributeError(name)
+        from training.features import CircularPushFeatures
 
-
-def ppo_kwargs(entry: dict) -> dict:
-    """PPO constructor arguments of an rl-zoo3 entry (schedules and policy_kwargs resolved)."""
-    kw = {k: v for k, v in entry.items() if k not in _RUN_KEYS}
-    for name in ("learning_rate", "clip_range"):
-        v = kw.get(name)
-        if isinstance(v, str):
-            if not v.startswith("lin_"):
-                raise ValueError(f"hyperparams: {name}={v!r}: only floats or 'lin_X' are understood")
-            kw[name] = linear_schedule(float(v[4:]))
-    if isinstance(kw.get("policy_kwargs"), str):
-        kw["policy_kwargs"] = _eval_expr(kw["policy_kwargs"])
-    return kw
-
-
-def normalize_kwargs(entry: dict) -> dict | None:
-    """VecNormalize kwargs of an entry (``normalize: true`` or a dict string), or None."""
-    norm = entry.get("normalize", False)
-    if isinstance(norm, str):
-        norm = _eval_expr(norm)
-    if norm is True:
-        return {}
-    if isinstance(norm, dict):
-        return dict(norm)
-    return None
+        return CircularPushFeatures
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def versions() -> dict[str, str]:
@@ -255,8 +96,11 @@ def versions() -> dict[str, str]:
     return out
 
 
-def make_vec(env_id: str, env_kwargs: dict, n_envs: int, seed: int, vec_env: str = "auto"):
-    """Monitor-wrapped vector env; ``envs:ID`` so that subprocess workers register the ids."""
+def make_vec(env_id: str, env_kwargs: dict, n_envs: int, seed: int, vec_env: str = "auto",
+             levels: tuple[int, int] | None = None):
+    """Monitor-wrapped vector env; ``envs:ID`` so that subprocess workers register the ids.
+
+    ``levels=(start, stop)`` wraps each env in ``training.protocol.LevelSet``."""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
@@ -265,29 +109,19 @@ def make_vec(env_id: str, env_kwargs: dict, n_envs: int, seed: int, vec_env: str
         # the IPC costs more than these cheap envs' steps.
         vec_env = "subproc" if n_envs > 1 and (os.cpu_count() or 1) >= 4 else "dummy"
     cls = SubprocVecEnv if vec_env == "subproc" else DummyVecEnv
+    wrapper = {}
+    if levels is not None:
+        from training.protocol import LevelSet
+
+        wrapper = {"wrapper_class": LevelSet, "wrapper_kwargs": {"start": levels[0], "stop": levels[1]}}
     return make_vec_env(f"envs:{canonical_env_id(env_id)}", n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
-                        vec_env_cls=cls, monitor_kwargs={"info_keywords": ("is_success",)})
-
-
-def _jsonable(obj):
-    if callable(obj) and hasattr(obj, "initial"):
-        return f"lin_{obj.initial}"
-    if isinstance(obj, dict):
-        return {str(k): _jsonable(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_jsonable(v) for v in obj]
-    if isinstance(obj, (str, int, float, bool)) or obj is None:
-        return obj
-    if hasattr(obj, "item"):
-        return obj.item()
-    return repr(obj)
+                        vec_env_cls=cls, monitor_kwargs={"info_keywords": ("is_success",)}, **wrapper)
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m training.train", description=__doc__.split("\n\n")[0])
     p.add_argument("--env", required=True, help="environment id, e.g. PushOrient-v0 or NHUnicycle-v0")
-    p.add_argument("--env-kwargs", nargs="*", default=[], metavar="KEY=VALUE",
-                   help="env kwargs (Python literals; bare words are strings); override the YAML's")
+    add_env_kwargs_argument(p, default=[], help="env kwargs, over the YAML's")
     p.add_argument("--timesteps", type=int, default=None, help="timesteps to train (default: YAML n_timesteps)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-envs", type=int, default=None, help="parallel envs (default: YAML n_envs)")
@@ -297,10 +131,21 @@ def build_parser() -> argparse.ArgumentParser:
                    help="curriculum: start from another run's weights (its folder or a checkpoint .zip)")
     p.add_argument("--variant", default=None, help="hyperparameter variant (YAML key ENV_ID/VARIANT)")
     p.add_argument("--conf-file", default=str(DEFAULT_HYPERPARAMS), help="rl-zoo3 style YAML file")
-    p.add_argument("--hyperparams", nargs="*", default=[], metavar="KEY=VALUE",
+    p.add_argument("--hyperparams", nargs="*", action="extend", default=[], metavar="KEY=VALUE",
                    help="override entries of the YAML entry (as rl-zoo3's --hyperparams), e.g. ent_coef=0.0")
     p.add_argument("--eval-freq", type=int, default=None, help="evaluate every this many timesteps")
-    p.add_argument("--eval-episodes", type=int, default=50)
+    p.add_argument("--eval-episodes", type=int, default=50,
+                   help="episodes per evaluation, seeds 10000.. (the same at every evaluation)")
+    p.add_argument("--no-eval-oracle", action="store_true",
+                   help="evaluation without the oracle's episodes (no length ratio to the oracle)")
+    p.add_argument("--train-levels", type=int, default=None, metavar="N",
+                   help="train on N fixed levels (reset seeds --level-start..+N), as Procgen's num_levels")
+    p.add_argument("--level-start", type=int, default=0, help="first level seed of --train-levels")
+    p.add_argument("--warm-start", choices=("bc", "dagger"), default=None,
+                   help="imitate the oracle before PPO: behaviour cloning or DAgger (training.imitation)")
+    p.add_argument("--bc-episodes", type=int, default=200, help="--warm-start: expert episodes per round")
+    p.add_argument("--bc-epochs", type=int, default=30, help="--warm-start: epochs over the data per round")
+    p.add_argument("--dagger-rounds", type=int, default=3, help="--warm-start dagger: rounds, the first BC")
     p.add_argument("--checkpoint-freq", type=int, default=None, help="checkpoint every this many timesteps")
     p.add_argument("--stop-at", type=int, default=None,
                    help="stop after this many timesteps while keeping --timesteps' schedules (reproduces a checkpoint)")
@@ -315,7 +160,8 @@ def _fail(parser: argparse.ArgumentParser, exc: Exception):
     parser.error(str(exc))  # prints usage + message, exits with status 2
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
+    """Run the CLI; ``callback_after_eval`` (an SB3 callback) runs after each evaluation (``training.sweep``)."""
     parser = build_parser()
     args = parser.parse_args(argv)
     argv_list = list(sys.argv[1:] if argv is None else argv)
@@ -331,7 +177,7 @@ def main(argv: list[str] | None = None) -> int:
         key, entry = load_hyperparams(env_id, cli_kwargs, args.variant, args.conf_file)
         for k, v in parse_env_kwargs(args.hyperparams, "--hyperparams").items():
             entry[k] = v
-        env_kwargs = {**(entry.get("env_kwargs") or {}), **cli_kwargs}
+        env_kwargs = check_env_kwargs(env_id, {**(entry.get("env_kwargs") or {}), **cli_kwargs})
         kw = ppo_kwargs(entry)
         norm_kw = normalize_kwargs(entry)
         if args.timesteps is not None and args.timesteps <= 0:
@@ -344,6 +190,17 @@ def main(argv: list[str] | None = None) -> int:
         if args.resume and args.init_from:
             raise ValueError("--init-from: cannot be combined with --resume")
         init = resolve_init(args.init_from) if args.init_from else None
+        if args.resume and args.warm_start:
+            raise ValueError("--warm-start: cannot be combined with --resume (the run has started)")
+        for flag, v in (("--bc-episodes", args.bc_episodes), ("--bc-epochs", args.bc_epochs),
+                        ("--dagger-rounds", args.dagger_rounds), ("--eval-episodes", args.eval_episodes)):
+            if v <= 0:
+                raise ValueError(f"{flag} must be positive, got {v}")
+        from training.protocol import protocol_record, train_seeds
+
+        n_envs = args.n_envs or int(entry.get("n_envs", 1))
+        protocol = protocol_record(train_seeds(args.seed, n_envs + (1 if args.warm_start else 0), args.train_levels,
+                                               args.level_start), args.eval_episodes)
         # Fail on bad env kwargs here, with the env's own message, not inside a worker.
         import gymnasium as gym
 
@@ -353,31 +210,27 @@ def main(argv: list[str] | None = None) -> int:
 
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import (
-        CallbackList,
-        CheckpointCallback,
-        EvalCallback,
-    )
+    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecNormalize
 
+    from training.callbacks import SaveNormalizationOnBest, StopAtTimesteps
+    from training.evaluation import SeededEvalCallback
+
     torch.set_num_threads(max(1, args.threads))
-    n_envs = args.n_envs or int(entry.get("n_envs", 1))
     timesteps = args.timesteps or int(float(entry.get("n_timesteps", 100_000)))
     out.mkdir(parents=True, exist_ok=True)
     set_random_seed(args.seed)
 
-    venv = make_vec(env_id, env_kwargs, n_envs, args.seed, args.vec_env)
-    # Evaluation on other seeds than training, so eval/success_rate is on unseen episodes.
-    eval_env = make_vec(env_id, env_kwargs, 1, args.seed + 10_000, "dummy")
+    train = protocol["train_seeds"]
+    levels = (train["start"], train["stop"]) if train["mode"] == "levels" else None
+    venv = make_vec(env_id, env_kwargs, n_envs, args.seed, args.vec_env, levels)
     if norm_kw is not None:
         if args.resume and (out / "vecnormalize.pkl").is_file():
             venv = VecNormalize.load(str(out / "vecnormalize.pkl"), venv)
             venv.training = True
         else:
             venv = VecNormalize(venv, **norm_kw)
-        eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
-                                **{k: v for k, v in norm_kw.items() if k not in ("norm_reward", "training")})
 
     try:
         import tensorboard  # noqa: F401
@@ -404,10 +257,7 @@ def main(argv: list[str] | None = None) -> int:
                 raise SystemExit(f"--init-from: {init['model']} has other spaces than {env_id} {env_kwargs}")
             model.policy.load_state_dict(src.policy.state_dict())
             if isinstance(venv, VecNormalize) and init["vecnormalize"] is not None:
-                import pickle
-
-                with open(init["vecnormalize"], "rb") as f:
-                    src_norm = pickle.load(f)
+                src_norm = VecNormalize.load(str(init["vecnormalize"]), venv.venv)
                 for name in ("obs_rms", "ret_rms"):  # obs_rms exists only with norm_obs
                     if name in src_norm.__dict__ and name in venv.__dict__:
                         setattr(venv, name, src_norm.__dict__[name])
@@ -416,20 +266,13 @@ def main(argv: list[str] | None = None) -> int:
     ckpt_freq = args.checkpoint_freq or max(timesteps // 5, min(1000, timesteps))
     best_dir = out / "best"
 
-    class _SaveNormOnBest(CheckpointCallback):
-        """Saves the VecNormalize statistics beside the EvalCallback's best model."""
-
-        def _on_step(self) -> bool:
-            if isinstance(venv, VecNormalize):
-                best_dir.mkdir(parents=True, exist_ok=True)
-                venv.save(str(best_dir / "vecnormalize.pkl"))
-            return True
-
     # eval_freq and save_freq count calls of the vector env, i.e. timesteps / n_envs.
-    eval_cb = EvalCallback(eval_env, n_eval_episodes=args.eval_episodes, eval_freq=max(eval_freq // n_envs, 1),
-                           best_model_save_path=str(best_dir), log_path=str(out / "eval"), deterministic=True,
-                           verbose=0 if args.quiet else 1,
-                           callback_on_new_best=_SaveNormOnBest(save_freq=1, save_path=str(best_dir)))
+    sel = protocol["selection_seeds"]
+    eval_cb = SeededEvalCallback(env_id, env_kwargs, range(sel["start"], sel["stop"]), max(eval_freq // n_envs, 1),
+                                 out / "eval", best_model_save_path=best_dir, venv=venv,
+                                 oracle=not args.no_eval_oracle, verbose=0 if args.quiet else 1,
+                                 callback_on_new_best=SaveNormalizationOnBest(venv, best_dir),
+                                 callback_after_eval=callback_after_eval)
     ckpt_cb = CheckpointCallback(save_freq=max(ckpt_freq // n_envs, 1), save_path=str(out / "checkpoints"),
                                  name_prefix="model", save_vecnormalize=norm_kw is not None)
     progress = not args.no_progress
@@ -448,9 +291,9 @@ def main(argv: list[str] | None = None) -> int:
     def write_config(status: str) -> None:
         config = {
             "env_id": env_id,
-            "env_kwargs": _jsonable(env_kwargs),
+            "env_kwargs": jsonable(env_kwargs),
             "hyperparams_key": key,
-            "hyperparams": _jsonable(entry),
+            "hyperparams": jsonable(entry),
             "normalize": norm_kw is not None,
             "seed": args.seed,
             "timesteps": int(model.num_timesteps),
@@ -461,16 +304,36 @@ def main(argv: list[str] | None = None) -> int:
             "runs": runs,
             "init_from": (previous or {}).get("init_from") or (None if init is None else {
                 "path": str(args.init_from), "timesteps": init["timesteps"], "config": init["config"]}),
+            "protocol": (previous or {}).get("protocol", protocol),
+            "warm_start": (previous or {}).get("warm_start", warm),
             "status": status,
             "last_eval_success_rate": _last_success(out / "eval" / "evaluations.npz"),
         }
         config_path.write_text(json.dumps(config, indent=2) + "\n")
 
+    warm = None
+    if args.warm_start:
+        # demonstrations from one more stream (or the same levels) than the training envs'
+        import gymnasium as gym
+
+        from training.imitation import warm_start
+        from training.protocol import LevelSet
+
+        demo_env = gym.make(env_id, **env_kwargs)
+        if levels is not None:
+            demo_env = LevelSet(demo_env, *levels)
+        warm = warm_start(model, venv, demo_env, args.warm_start, args.bc_episodes, args.bc_epochs,
+                          seed=args.seed + n_envs, rounds=args.dagger_rounds)
+        demo_env.close()
+        if not args.quiet:
+            print(f"warm start ({args.warm_start}): {warm['samples']} expert-labelled steps, loss "
+                  f"{warm['losses'][0][0]:.3f} -> {warm['losses'][-1][-1]:.3f} ({warm['wall_time_s']:.0f} s)")
+
     # Written first too, so that a run stopped early still documents its checkpoints.
     write_config("running")
     callbacks = [eval_cb, ckpt_cb]
     if args.stop_at is not None:
-        callbacks.append(_StopAt(args.stop_at))
+        callbacks.append(StopAtTimesteps(args.stop_at))
     t0 = time.time()
     model.learn(total_timesteps=timesteps, callback=CallbackList(callbacks), progress_bar=progress,
                 reset_num_timesteps=not args.resume, tb_log_name="PPO")
@@ -482,7 +345,6 @@ def main(argv: list[str] | None = None) -> int:
         venv.save(str(out / "vecnormalize.pkl"))
     write_config("done")
     venv.close()
-    eval_env.close()
     print(f"saved {out / 'model.zip'} after {model.num_timesteps} timesteps ({this_run['wall_time_s']:.0f} s)")
     return 0
 
@@ -508,18 +370,6 @@ def resolve_init(path: str) -> dict:
     elif cfg is not None:
         steps = cfg.get("timesteps")
     return {"model": model, "vecnormalize": norm if norm.is_file() else None, "config": cfg, "timesteps": steps}
-
-
-def _StopAt(n: int):
-    """A callback that ends training once ``n`` timesteps are done (the schedules still span
-    ``--timesteps``, so a shipped mid-run checkpoint can be reproduced exactly)."""
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    class StopAt(BaseCallback):
-        def _on_step(self) -> bool:
-            return self.num_timesteps < n
-
-    return StopAt()
 
 
 def _last_success(path: Path):

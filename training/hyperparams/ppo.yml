@@ -91,7 +91,7 @@ NHUnicycle-v0/random:
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=[128, 128])"
 
-# PushOrient-v0, random parts, with CircularPushFeatures (training/train.py): the belief
+# PushOrient-v0, random parts, with CircularPushFeatures (training/features.py): the belief
 # and the belief-weighted world-frame potential through circular convolutions, so the
 # features rotate with the world as push directions do. --variant random-circular.
 PushOrient-v0/random-circular:
@@ -112,3 +112,43 @@ PushOrient-v0/random-circular:
   learning_rate: lin_1e-3
   clip_range: 0.2
   policy_kwargs: "dict(features_extractor_class=CircularPushFeatures, net_arch=dict(pi=[64], vf=[64]))"
+
+# NHUnicycle-v0 with obs_type="dict" (envs/nh_observations.py): an egocentric 24x24 grid of
+# obstacle proximity and of the distance-to-goal field, lidar, goal, odometry, previous
+# action and the field's descent direction, through NHDictFeatures (training/features.py: a
+# small CNN on the grid). Every entry lies in [-1, 1], so only rewards are normalised.
+NHUnicycle-v0/random_dict:
+  env_kwargs:
+    world: random
+    obs_type: dict
+  n_envs: 8
+  n_timesteps: !!float 1e6
+  policy: 'MultiInputPolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 5
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.003
+  learning_rate: lin_5e-4
+  clip_range: 0.2
+  policy_kwargs: "dict(features_extractor_class=NHDictFeatures, net_arch=[128, 128])"
+
+NHUnicycle-v0/maze_dict:
+  env_kwargs:
+    world: maze
+    obs_type: dict
+  n_envs: 8
+  n_timesteps: !!float 1e6
+  policy: 'MultiInputPolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 5
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.003
+  learning_rate: lin_5e-4
+  clip_range: 0.2
+  policy_kwargs: "dict(features_extractor_class=NHDictFeatures, net_arch=[128, 128])"
