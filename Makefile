@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup demo test bench train clean
+.PHONY: setup demo test bench train explore clean
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,11 @@ bench: $(STAMP)
 
 train: $(STAMP)
 	$(PY) -m training.retrain_pretrained
+
+# the interactive page (parts and worlds) on http://127.0.0.1:8050; Ctrl-C stops it
+explore: $(STAMP)
+	@echo "explorer: http://127.0.0.1:8050/"
+	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(PY) -m baselines.explore --host 127.0.0.1 --port 8050
 
 clean:
 	rm -rf $(VENV) results build *.egg-info

@@ -1,0 +1,27 @@
+"""An interactive page for parts orienting and nonholonomic planning, with a JSON API.
+
+Run ``python -m baselines.explore`` (or ``make explore``) and open http://127.0.0.1:8050.
+
+- **Parts tab**: draw a part by clicking vertices (or pick a named or random one), drag its
+  centre of mass; see its hull, the radius and diameter functions with stable and unstable
+  orientations, the push and squeeze functions, Goldberg's push and squeeze plans with
+  their widths; step through a plan (the possible orientations drawn on the part) or play
+  it; run one seeded episode with the oracle, the shipped PPO agent and random (and the
+  greedy baseline when installed) side by side; export the plan as JSON.
+- **Worlds tab**: pick, draw or randomise a world, click a start and a goal (drag for the
+  heading); see NHP's and the best-first planner's paths and the visibility-graph lower
+  bound, with time, expansions and cost; play the shipped PPO agent from the same start.
+
+The page is a Starlette app (``baselines.explore.app``) over thin JSON handlers
+(``baselines.explore.api``); all scripts, plotly.js included, are served by the app.
+"""
+
+from .app import create_app
+
+__all__ = ["create_app", "main"]
+
+
+def main(argv=None) -> int:
+    from .__main__ import main as _main
+
+    return _main(argv)
