@@ -194,6 +194,7 @@ def plot_arm_plan(arm: TwoLinkArm, world: World, result: ArmPlanResult, path, sw
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from baselines.plots import save_figure
 
     grid = result.info["grid"]
     fig, (ax_w, ax_c) = plt.subplots(1, 2, figsize=(12, 5.6))
@@ -235,9 +236,7 @@ def plot_arm_plan(arm: TwoLinkArm, world: World, result: ArmPlanResult, path, sw
     ax_c.set_ylabel("q2 (link 2, relative)")
     status = f"cost {result.cost:.2f} rad, {result.expansions} expansions" if result.success else result.reason
     ax_c.set_title(f"Cspace torus unrolled ({grid.shape[0]}^2 cells, grey: blocked)\n{status}", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)
 
 
 def default_queries(arm: TwoLinkArm, world: World, n: int) -> tuple[np.ndarray, np.ndarray]:

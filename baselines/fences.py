@@ -59,15 +59,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from envs.angles import TWO_PI
-from envs.checks import check_int, check_positive
+from envs.checks import check_choice, check_int, check_positive
+from envs.fence_grid import SIDES, push_direction
 from envs.orienting import WIDTH_MARGIN, Belief, TransferFunction, transfer_function
 
-__all__ = ["FencePlan", "plan", "plan_for", "allowed_range", "push_direction", "EDGE_MARGIN"]
+__all__ = ["FencePlan", "FencePolicy", "plan", "plan_for", "allowed_range", "push_direction", "EDGE_MARGIN"]
 
 #: Every chosen fence angle (and every sum of consecutive angles) stays this far (radians)
 #: inside the interval that realises it, so a design never hinges on a critical angle.
 EDGE_MARGIN = 1e-7
-SIDES = ("left", "right")
 
 
 @dataclass(frozen=True)
@@ -106,11 +106,6 @@ class FencePlan:
     def first_side(self) -> str | None:
         """The side of the first fence (what an env replaying the design must start with)."""
         return self.sides[0] if self.sides else None
-
-
-def push_direction(f: float, side: str) -> float:
-    """World push direction of a fence at angle ``f`` on ``side``."""
-    return float(f) if side == "left" else math.pi - float(f)
 
 
 def allowed_range(min_angle=math.radians(5), max_angle=math.radians(85), mu_fence=0.0) -> tuple:
@@ -231,15 +226,16 @@ class _Search:
         self.trans[key] = res
         return res
 
-    def run(self, max_fences: int):
-        """``(goal, reason)``: the goal node of a shortest design, or None and why not.
+    def run(self, max_fences: int, sides=SIDES):
+        """``(goal, reason)``: the goal node of a shortest design starting on one of ``sides``,
+        or None and why not.
 
         Iterative deepening on the length bound, from the lower bound up to ``max_fences``.
         A node is ``(piece, mask, side, parent, window)``: the closed interval of angles of
         its fence, the class set after it, its side, the node before, and the window of sums
         ``g`` that led from there (None for a first fence)."""
         full = (1 << self.n) - 1
-        first = [((self.lo, self.hi), full, s, None, None) for s in SIDES]
+        first = [((self.lo, self.hi), full, s, None, None) for s in sides]
         if self.n == 1:
             return first[0], ""
         for bound in range(1 + self.remaining(full), max_fences + 1):
@@ -326,20 +322,22 @@ def _angles_from(goal) -> tuple[list, list]:
 
 
 def plan(vertices, com=None, min_angle=math.radians(5), max_angle=math.radians(85),
-         mu_fence=0.0, max_fences=20) -> FencePlan:
-    """A fence design of minimal length that orients the part (see the module docstring).
+         mu_fence=0.0, max_fences=20, first_side=None) -> FencePlan:
+    """A fence design of minimal length that orients the part (see the module docstring),
+    its first fence on ``first_side`` (``"left"``, ``"right"``; None: either).
 
     A part that no design of at most ``max_fences`` fences orients gives ``success=False``
     with a ``reason``; bad arguments raise ``ValueError`` naming them.
     """
     lo, hi = allowed_range(min_angle, max_angle, mu_fence)
     max_fences = check_int(max_fences, "max_fences", minimum=1)
-    return plan_for(transfer_function(vertices, com, "push"), lo, hi, max_fences)
+    return plan_for(transfer_function(vertices, com, "push"), lo, hi, max_fences, first_side)
 
 
-def plan_for(F: TransferFunction, lo: float, hi: float, max_fences: int = 20) -> FencePlan:
+def plan_for(F: TransferFunction, lo: float, hi: float, max_fences: int = 20, first_side=None) -> FencePlan:
     """``plan`` for a push function and an already checked angle range ``[lo, hi]``."""
-    goal, why = _Search(F, lo, hi).run(max_fences)
+    sides = SIDES if first_side is None else (check_choice(first_side, "first_side", SIDES),)
+    goal, why = _Search(F, lo, hi).run(max_fences, sides)
     if goal is None:
         reason = (f"{why} that orients the part with fence angles in "
                   f"[{math.degrees(lo):.3f}, {math.degrees(hi):.3f}] deg")
@@ -367,6 +365,7 @@ def plot_plan(p: FencePlan, vertices, path: str, title: str = "") -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from baselines.plots import save_figure
     from matplotlib.patches import Polygon as Patch
 
     v = np.asarray(vertices, dtype=float)
@@ -403,26 +402,22 @@ def plot_plan(p: FencePlan, vertices, path: str, title: str = "") -> None:
     ax.set(aspect="equal", xlim=(-0.5, width + 0.8), ylim=(y, 2.4))
     ax.axis("off")
     ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)
 
 
 def main(argv=None) -> int:
     from baselines.goldberg import plan as goldberg_plan
-    from envs.parts import PARTS
+    from envs.cli import add_part_argument, named_part
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--part", default="L", help=f"one of {sorted(PARTS)}")
+    add_part_argument(ap, "L")
     ap.add_argument("--min-angle", type=float, default=5.0, help="lowest fence angle (deg)")
     ap.add_argument("--max-angle", type=float, default=85.0, help="highest fence angle (deg)")
     ap.add_argument("--mu-fence", type=float, default=0.0, help="part-fence friction coefficient")
     ap.add_argument("--max-fences", type=int, default=20, help="longest design searched")
     ap.add_argument("--plot", default=None, help="save a drawing of the design here (PNG)")
     args = ap.parse_args(argv)
-    if args.part not in PARTS:
-        ap.error(f"unknown part {args.part!r}; choose from {sorted(PARTS)}")
-    v = PARTS[args.part]
+    v = named_part(ap, args.part)
     p = plan(v, min_angle=math.radians(args.min_angle), max_angle=math.radians(args.max_angle),
              mu_fence=args.mu_fence, max_fences=args.max_fences)
     if not p.success:
@@ -439,6 +434,15 @@ def main(argv=None) -> int:
         plot_plan(p, v, args.plot, title=f"{args.part}: {len(p)} fences (numbers: orientations left)")
         print(f"  figure: {args.plot}")
     return 0
+
+
+def __getattr__(name):
+    # FencePolicy (baselines.fence_policy) imports this module: re-exported lazily
+    if name == "FencePolicy":
+        from baselines.fence_policy import FencePolicy
+
+        return FencePolicy
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 if __name__ == "__main__":

@@ -280,6 +280,7 @@ def plot_plan(p: Plan, vertices, path: str, title: str = "") -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from baselines.plots import save_figure
 
     F = p.transfer
     phi = np.linspace(0.0, TWO_PI, 1441)
@@ -313,22 +314,18 @@ def plot_plan(p: Plan, vertices, path: str, title: str = "") -> None:
     inset.set_aspect("equal")
     inset.axis("off")
     fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)
 
 
 def main(argv=None) -> int:
-    from envs.parts import PARTS
+    from envs.cli import add_part_argument, named_part
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--part", default="pentagon", help=f"one of {sorted(PARTS)}")
+    add_part_argument(ap, "pentagon")
     ap.add_argument("--mode", default="push", choices=["push", "squeeze"])
     ap.add_argument("--plot", default=None, help="save a figure of r, F and the plan here (PNG)")
     args = ap.parse_args(argv)
-    if args.part not in PARTS:
-        ap.error(f"unknown part {args.part!r}; choose from {sorted(PARTS)}")
-    v = PARTS[args.part]
+    v = named_part(ap, args.part)
     p = plan(v, args.mode)
     print(f"part {args.part}: {len(p)} {args.mode}(es), period {np.degrees(p.period):.2f} deg")
     for i, (a, w) in enumerate(zip(p.angles, p.widths)):

@@ -99,6 +99,7 @@ def plot_paths(records: dict, env, path, n: int = 3) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from baselines.plots import save_figure
 
     u = env.unwrapped
     names = list(records)
@@ -132,6 +133,4 @@ def plot_paths(records: dict, env, path, n: int = 3) -> None:
         ax.set_aspect("equal")
         ax.set_title(f"episode {i} (seed {ep0['seed']})", fontsize=9)
         ax.legend(fontsize=6, loc="best")
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path)

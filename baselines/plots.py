@@ -21,7 +21,7 @@ import numpy as np
 
 from baselines.policies import POLICY_KINDS
 
-__all__ = ["plot_bars", "write_gif", "safe_filename"]
+__all__ = ["plot_bars", "save_figure", "write_gif", "safe_filename"]
 
 DEFAULT_COLOUR = "tab:blue"
 
@@ -65,8 +65,15 @@ def plot_bars(results: dict, path) -> None:
         ax.set_xticks(x)
         ax.set_xticklabels(names, rotation=20, ha="right", fontsize=8)
     fig.suptitle(f"{results['env_id']}: {results['episodes']} episodes")
+    save_figure(fig, path)
+
+
+def save_figure(fig, path, dpi: int = 100) -> None:
+    """Lay out ``fig``, write it to ``path`` and close it (figures are not kept open)."""
+    import matplotlib.pyplot as plt
+
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
 
 

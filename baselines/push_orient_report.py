@@ -61,6 +61,7 @@ def plot_push_strip(records: dict, env, path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from baselines.plots import save_figure
 
     u = env.unwrapped
     names = [n for n in records if records[n] and records[n][0].get("trace")]
@@ -105,6 +106,4 @@ def plot_push_strip(records: dict, env, path) -> None:
             if c == 0:
                 ax.set_ylabel(name, fontsize=7)
     fig.suptitle("pushes on episode 0 (red: possible orientations; blue: push direction)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
+    save_figure(fig, path)

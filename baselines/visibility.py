@@ -51,6 +51,8 @@ from scipy.sparse.csgraph import dijkstra
 from shapely.geometry import Polygon, box
 from shapely.geometry.polygon import orient
 
+from envs.checks import check_point
+
 __all__ = ["ARC_SEGMENTS", "EPS", "VisibilityGraph", "shortest_path"]
 
 #: Chords per quarter circle when growing obstacles by a disk (more: tighter, slower).
@@ -59,16 +61,6 @@ ARC_SEGMENTS = 8
 EPS = 1e-7
 # Orientation tests closer to zero than this (m^2) count as collinear.
 _CROSS_TOL = 1e-12
-
-
-def _check_xy(value, name: str) -> np.ndarray:
-    try:
-        xy = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be a pair of finite numbers (x, y), got {value!r}") from None
-    if xy.shape != (2,) or not np.all(np.isfinite(xy)):
-        raise ValueError(f"{name} must be a pair of finite numbers (x, y), got {value!r}")
-    return xy
 
 
 def _world_polygons(world) -> list[Polygon]:
@@ -171,7 +163,7 @@ class VisibilityGraph:
 
     # -- queries ------------------------------------------------------------------------
     def _check_point(self, value, name: str) -> np.ndarray:
-        xy = _check_xy(value, name)
+        xy = check_point(value, name)
         xmin, ymin, xmax, ymax = self.bounds
         if not (xmin <= xy[0] <= xmax and ymin <= xy[1] <= ymax):
             raise ValueError(f"{name}={tuple(xy.tolist())} is out of the world bounds {self.bounds}")

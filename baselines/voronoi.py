@@ -47,7 +47,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import Voronoi, cKDTree
 
-from envs.checks import check_positive
+from envs.checks import check_point, check_positive
 from envs.worlds import World, make_world
 
 __all__ = ["SPACING", "CONNECT_K", "VoronoiRoadmap", "shortest_path", "episode_fields"]
@@ -56,16 +56,6 @@ __all__ = ["SPACING", "CONNECT_K", "VoronoiRoadmap", "shortest_path", "episode_f
 SPACING = 0.05
 #: Roadmap vertices (nearest first) tried when joining the start or the goal.
 CONNECT_K = 64
-
-
-def _xy(value, name: str) -> np.ndarray:
-    try:
-        xy = np.asarray(value, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name}: expected a pair of finite numbers (x, y), got {value!r}") from None
-    if xy.shape != (2,) or not np.all(np.isfinite(xy)):
-        raise ValueError(f"{name}: expected a pair of finite numbers (x, y), got {value!r}")
-    return xy
 
 
 class VoronoiRoadmap:
@@ -153,7 +143,7 @@ class VoronoiRoadmap:
         ``ValueError`` when ``start_xy`` or ``goal_xy`` is not a finite pair or has
         clearance below the radius.
         """
-        s, g = _xy(start_xy, "start_xy"), _xy(goal_xy, "goal_xy")
+        s, g = check_point(start_xy, "start_xy"), check_point(goal_xy, "goal_xy")
         for name, p in (("start_xy", s), ("goal_xy", g)):
             c = float(self.segment_clearance(p[None], p[None])[0])
             if c < self.radius or c <= 0.0:

@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["check_positive", "check_int", "check_choice", "check_goal_tolerance"]
+__all__ = ["check_positive", "check_int", "check_choice", "check_point", "check_goal_tolerance"]
 
 
 def check_positive(value: Any, name: str, allow_zero: bool = False) -> float:
@@ -50,6 +50,17 @@ def check_choice(value: Any, name: str, choices) -> str:
     if not (isinstance(value, str) and value in choices):
         raise ValueError(f"{name} must be one of {tuple(choices)}, got {value!r}")
     return value
+
+
+def check_point(value: Any, name: str) -> np.ndarray:
+    """``value`` as a float ``(2,)`` array ``(x, y)`` of finite numbers, else ``ValueError`` naming it."""
+    try:
+        xy = np.asarray(value, dtype=float).reshape(-1)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name}: expected a pair of finite numbers (x, y), got {value!r}") from None
+    if xy.shape != (2,) or not np.all(np.isfinite(xy)):
+        raise ValueError(f"{name}: expected a pair of finite numbers (x, y), got {value!r}")
+    return xy
 
 
 def check_goal_tolerance(tol: Any) -> tuple[float, float | None]:

@@ -32,8 +32,24 @@ import ast
 import inspect
 from typing import Any
 
-__all__ = ["add_env_kwargs_argument", "parse_env_kwargs", "canonical_env_id", "check_env_id",
+__all__ = ["add_part_argument", "named_part", "add_env_kwargs_argument", "parse_env_kwargs", "canonical_env_id", "check_env_id",
            "check_env_kwargs", "env_parameters"]
+
+def add_part_argument(parser: argparse.ArgumentParser, default: str) -> None:
+    """``--part NAME``: a part of ``envs.parts.PARTS`` (checked by ``named_part``)."""
+    from envs.parts import PARTS
+
+    parser.add_argument("--part", default=default, help=f"one of {sorted(PARTS)}")
+
+
+def named_part(parser: argparse.ArgumentParser, name: str):
+    """The vertices of the named part, or the parser's usage error ``unknown part``."""
+    from envs.parts import PARTS
+
+    if name not in PARTS:
+        parser.error(f"unknown part {name!r}; choose from {sorted(PARTS)}")
+    return PARTS[name]
+
 
 def add_env_kwargs_argument(parser: argparse.ArgumentParser, default=None, help: str = "env kwargs") -> None:
     """Add ``--env-kwargs KEY=VALUE ...``; repeated flags add up (``action="extend"``)."""
