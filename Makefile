@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup demo test bench train explore clean
+.PHONY: setup demo test bench train explore clean sweep
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,14 @@ bench: $(STAMP)
 
 train: $(STAMP)
 	$(PY) -m training.retrain_pretrained
+
+# Ray Tune sweep of a README agent over 3 seeds (docs/scaling.md), on a local Ray or the
+# cluster in RAY_ADDRESS: make sweep SWEEP=nh_maze [RESUME=1]
+SWEEP ?= push_orient_pentagon
+sweep: $(STAMP)
+	$(PY) -m pip install --quiet -e '.[scale]'
+	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(PY) -m training.sweep --config training/sweeps/$(SWEEP).yml \
+		--out runs/sweep_$(SWEEP) $(if $(RESUME),--resume)
 
 # the interactive page (parts and worlds) on http://127.0.0.1:8050; Ctrl-C stops it
 explore: $(STAMP)

@@ -13,13 +13,13 @@ deterministic=True) -> (action, None)`` for SB3-style callers.
 - ``RandomPolicy(env, seed)``: uniform actions, reseeded at each reset so runs repeat.
 - ``oracle_for(env)``: the env's oracle planner by env id (``ORACLES``).
 - ``make_policy(spec, env)``: a ``--policies`` item, ``KIND`` or ``KIND=ARG``, built by the
-  kind's entry of ``POLICY_KINDS`` (``oracle``, ``random``, ``ppo=PATH``).
+  kind's entry of ``POLICY_KINDS`` (``oracle``, ``random``, ``greedy``, ``ppo=PATH``).
 
 A new kind of policy is one entry of ``POLICY_KINDS``: a ``PolicyKind`` whose ``build``
 is a callable ``build(env, seed, arg) -> policy`` or its ``"module:function"`` path
 (imported when first used)::
 
-    POLICY_KINDS["greedy"] = PolicyKind(build="baselines.greedy:greedy_policy")
+    POLICY_KINDS["greedy"] = PolicyKind(build="baselines.greedy:greedy_policy")  # as registered below
 
 Example::
 
@@ -27,10 +27,10 @@ Example::
     ('ppo', 'training/pretrained/push_orient_pentagon')
     >>> policy_label("ppo=training/pretrained/push_orient_pentagon/")
     'ppo:push_orient_pentagon'
-    >>> parse_policy_spec("greedy=3")
+    >>> parse_policy_spec("greedy=3")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: --policies: unknown policy 'greedy=3'; use oracle, random or ppo=PATH
+    ValueError: --policies: unknown policy 'greedy=3'; use oracle, random, greedy, ppo=PATH...
 """
 
 from __future__ import annotations
@@ -50,6 +50,7 @@ __all__ = ["ORACLES", "POLICY_KINDS", "PolicyKind", "PPOPolicy", "RandomPolicy",
 ORACLES = {
     "PushOrient-v0": "baselines.goldberg:GoldbergPolicy",
     "NHUnicycle-v0": "baselines.nhp:NHPPolicy",
+    "FenceOrient-v0": "baselines.fences:FencePolicy",
 }
 
 
@@ -244,8 +245,15 @@ class PolicyKind:
 POLICY_KINDS: dict[str, PolicyKind] = {
     "oracle": PolicyKind(build=lambda env, seed, arg: oracle_for(env), colour="tab:green"),
     "random": PolicyKind(build=lambda env, seed, arg: RandomPolicy(env, seed), colour="tab:gray"),
+    # one-step lookahead on the exact model (baselines.greedy): orienting envs, NHUnicycle's reactive one
+    "greedy": PolicyKind(build="baselines.greedy:greedy_policy", colour="tab:orange"),
     "ppo": PolicyKind(build=_build_ppo, arg="PATH", label=lambda path: f"ppo:{Path(path.rstrip('/')).name}",
                       run_config=load_run_config),
+    # an RLlib agent of training.rllib_train (needs the scale extra)
+    "rllib": PolicyKind(build="baselines.rllib_policy:build", arg="DIR",
+                        label=lambda path: f"rllib:{Path(path.rstrip('/')).name}",
+                        run_config=lambda path: load_attr("baselines.rllib_policy:load_config", "rllib")(path),
+                        colour="tab:purple"),
 }
 
 

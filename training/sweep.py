@@ -67,6 +67,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+from baselines.protocol import HELDOUT_SEED_START
 from training.sweep_results import collect_rows, export_best, write_results
 
 __all__ = ["load_spec", "expand_trials", "trial_argv", "run_trial", "run_sweep", "init_ray", "build_parser",
@@ -77,7 +78,7 @@ SPEC_KEYS = {"name", "env", "env_kwargs", "train_args", "timesteps", "stop_at", 
 STAGE_KEYS = {"env_kwargs", "train_args", "timesteps", "stop_at", "eval_freq", "eval_episodes", "hyperparams"}
 # Seeds of the evaluation episodes: unseen in training (whose envs use seed..seed+n_envs) and
 # in the EvalCallback (seed + 10000).
-FINAL_SEED = 100_000
+FINAL_SEED = HELDOUT_SEED_START
 RATIO_SEED = 200_000
 REPO = Path(__file__).resolve().parent.parent
 
@@ -252,12 +253,13 @@ def tune_report_callback(run_dir: Path, ratio_episodes: int, report=None):
     return TuneReport()
 
 
-def final_metrics(run_dir: Path, episodes: int) -> dict:
-    """``baselines.compare``'s success rate and ratio to the oracle for ``run_dir/model.zip``."""
+def final_metrics(run_dir: Path, episodes: int, kind: str = "ppo") -> dict:
+    """``baselines.compare``'s success rate and ratio to the oracle for the agent in ``run_dir``
+    (``kind``: its ``--policies`` kind, ``ppo`` or ``rllib``)."""
     from baselines.compare import run_comparison
 
     cfg = json.loads((run_dir / "config.json").read_text())
-    results, _ = run_comparison(cfg["env_id"], cfg["env_kwargs"], ["oracle", f"ppo={run_dir}"], episodes, FINAL_SEED,
+    results, _ = run_comparison(cfg["env_id"], cfg["env_kwargs"], ["oracle", f"{kind}={run_dir}"], episodes, FINAL_SEED,
                                 progress=False, n_traces=0, gif=False)
     row = [v for k, v in results["policies"].items() if k != "oracle"][0]
     ratio = row.get("ratio_to_oracle")

@@ -30,7 +30,7 @@ run), ``checkpoints/``, ``best/`` (the EvalCallback's best model, with its norma
 statistics (a curriculum, e.g. random worlds first, then the maze); ``config.json`` records
 the source and its own config under ``init_from``.
 
-Protocol (``training.protocol``): ``config.json``'s ``protocol`` records the training seeds
+Protocol (``baselines.protocol``): ``config.json``'s ``protocol`` records the training seeds
 (``train_seeds``: ``{"mode": "streams", "start": seed, "stop": seed + n_envs (+1 with
 --warm-start)}``, or ``{"mode": "levels", ...}`` with ``--train-levels N``: every training
 episode is one of N fixed levels, Procgen's ``num_levels``), the selection seeds of the
@@ -38,6 +38,13 @@ evaluation (``selection_seeds``: ``[10000, 10000 + --eval-episodes)``, the same 
 every evaluation) and ``heldout_seed_start`` (100000), where tests begin. The evaluation
 (``training.evaluation.SeededEvalCallback``) logs success and the length ratio to the oracle
 in ``eval/evaluations.npz`` and ``eval/curve.csv`` (``python -m training.curves`` draws them).
+
+Vector env (``--vec``): ``native`` (the default) trains on the env's own batched vector env
+(``envs.vector.sb3_vec_env``, one process); ``subproc`` and ``dummy`` on SB3's vectors of single
+envs (with ``--train-levels`` the default is ``auto``: those wrap each env in ``LevelSet``).
+``config.json`` records it under ``vec``. A native env draws every episode from one generator
+seeded by ``--seed``, so its training episodes are not the per-env streams of the protocol
+record (held-out and selection seeds stay disjoint from them all the same).
 
 Warm start (``training.imitation``): ``--warm-start bc`` fits the policy to
 ``--bc-episodes`` oracle episodes for ``--bc-epochs`` epochs before PPO (``dagger``: then
@@ -96,14 +103,23 @@ def versions() -> dict[str, str]:
     return out
 
 
-def make_vec(env_id: str, env_kwargs: dict, n_envs: int, seed: int, vec_env: str = "auto",
+def make_vec(env_id: str, env_kwargs: dict, n_envs: int, seed: int, vec_env: str = "native",
              levels: tuple[int, int] | None = None):
-    """Monitor-wrapped vector env; ``envs:ID`` so that subprocess workers register the ids.
+    """Monitor-wrapped SB3 vector env: ``"native"`` the env's own vector env through
+    ``envs.vector.sb3_vec_env`` (one process, batched steps), ``"subproc"``/``"dummy"`` single envs
+    (``envs:ID`` so that subprocess workers register the ids), ``"auto"`` subproc with >= 4 cores.
 
-    ``levels=(start, stop)`` wraps each env in ``training.protocol.LevelSet``."""
+    ``levels=(start, stop)`` wraps each single env in ``baselines.protocol.LevelSet`` (not native)."""
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
+    if vec_env == "native":
+        if levels is not None:
+            raise ValueError("--vec native: cannot train on --train-levels (LevelSet wraps single envs); "
+                             "use --vec dummy or subproc")
+        from envs.vector import sb3_vec_env
+
+        return sb3_vec_env(canonical_env_id(env_id), n_envs, seed=seed, **env_kwargs)
     if vec_env == "auto":
         # Worker processes pay only when there are spare cores for them; on a 2-core machine
         # the IPC costs more than these cheap envs' steps.
@@ -111,7 +127,7 @@ def make_vec(env_id: str, env_kwargs: dict, n_envs: int, seed: int, vec_env: str
     cls = SubprocVecEnv if vec_env == "subproc" else DummyVecEnv
     wrapper = {}
     if levels is not None:
-        from training.protocol import LevelSet
+        from baselines.protocol import LevelSet
 
         wrapper = {"wrapper_class": LevelSet, "wrapper_kwargs": {"start": levels[0], "stop": levels[1]}}
     return make_vec_env(f"envs:{canonical_env_id(env_id)}", n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
@@ -149,7 +165,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--checkpoint-freq", type=int, default=None, help="checkpoint every this many timesteps")
     p.add_argument("--stop-at", type=int, default=None,
                    help="stop after this many timesteps while keeping --timesteps' schedules (reproduces a checkpoint)")
-    p.add_argument("--vec-env", choices=("auto", "dummy", "subproc"), default="auto")
+    p.add_argument("--vec", "--vec-env", dest="vec_env", choices=("native", "subproc", "dummy", "auto"), default=None,
+                   help="vector env: native (the env's batched vector env, default), subproc or dummy "
+                        "(single envs; the default with --train-levels), auto (subproc with >= 4 cores)")
     p.add_argument("--threads", type=int, default=1, help="torch threads (default 1: cores are shared)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--quiet", action="store_true", help="no SB3 log table")
@@ -196,7 +214,10 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
                         ("--dagger-rounds", args.dagger_rounds), ("--eval-episodes", args.eval_episodes)):
             if v <= 0:
                 raise ValueError(f"{flag} must be positive, got {v}")
-        from training.protocol import protocol_record, train_seeds
+        if args.vec_env == "native" and args.train_levels is not None:
+            raise ValueError("--vec native: cannot train on --train-levels (LevelSet wraps single envs); "
+                             "use --vec dummy or subproc")
+        from baselines.protocol import protocol_record, train_seeds
 
         n_envs = args.n_envs or int(entry.get("n_envs", 1))
         protocol = protocol_record(train_seeds(args.seed, n_envs + (1 if args.warm_start else 0), args.train_levels,
@@ -224,7 +245,8 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
 
     train = protocol["train_seeds"]
     levels = (train["start"], train["stop"]) if train["mode"] == "levels" else None
-    venv = make_vec(env_id, env_kwargs, n_envs, args.seed, args.vec_env, levels)
+    vec_kind = args.vec_env or ("auto" if levels is not None else "native")
+    venv = make_vec(env_id, env_kwargs, n_envs, args.seed, vec_kind, levels)
     if norm_kw is not None:
         if args.resume and (out / "vecnormalize.pkl").is_file():
             venv = VecNormalize.load(str(out / "vecnormalize.pkl"), venv)
@@ -248,6 +270,10 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         model.set_random_seed(args.seed + int(model.num_timesteps))
     else:
         policy = entry.get("policy", "MlpPolicy")
+        if isinstance(policy, str) and ":" in policy:  # a custom class, "module:Class"
+            from baselines.policies import load_attr
+
+            policy = load_attr(policy, "hyperparams: policy")
         model = PPO(policy, venv, seed=args.seed, verbose=0 if args.quiet else 1, tensorboard_log=tb_log,
                     device="cpu", **kw)
         if init is not None:
@@ -298,6 +324,7 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
             "seed": args.seed,
             "timesteps": int(model.num_timesteps),
             "n_envs": n_envs,
+            "vec": vec_kind,
             "wall_time_s": round(sum(r["wall_time_s"] for r in runs), 1),
             "versions": versions(),
             "command": (previous or {}).get("command", command),
@@ -317,7 +344,7 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         import gymnasium as gym
 
         from training.imitation import warm_start
-        from training.protocol import LevelSet
+        from baselines.protocol import LevelSet
 
         demo_env = gym.make(env_id, **env_kwargs)
         if levels is not None:
