@@ -8,10 +8,10 @@ footprint touches nothing anywhere along the motion) and its cell of the
 its exact pose, so a plan replays in ``NHUnicycle-v0``. The discrete actions are pure
 translations or pure rotations, for which ``envs.kinematics.integrate``'s exact arc reduces
 to ``x + v dt cos(theta)`` / ``theta + omega dt`` (wrapped); the search evaluates these
-closed forms inline (a numpy call per child would cost more than the rest of the
-expansion) and the tests check that ``integrate`` replays every plan to 1e-9. The cost of a path is its duration plus a penalty
-per action change (``dt`` per step + ``switch_penalty`` per switch, in seconds), so the
-planner prefers few reversals and few stop-and-turn manoeuvres.
+closed forms inline and the tests check that ``integrate`` replays every plan to 1e-9.
+The cost of a path is its duration plus a penalty per action change (``dt`` per step +
+``switch_penalty`` per switch, in seconds), so the planner prefers few reversals and few
+stop-and-turn manoeuvres.
 
 Orderings (``heuristic=``):
 
@@ -21,29 +21,33 @@ Orderings (``heuristic=``):
   ``switch_penalty`` when both a translation and a rotation remain (or the last action's
   kind differs from the only kind left).
 - ``"potential"`` (default): cost + ``POTENTIAL_WEIGHT`` x the larger of that estimate
-  and an obstacle-aware cost-to-go field that counts turns and switches. The field is the
-  exact cost-to-go (``scipy.sparse.csgraph.dijkstra`` from the goal) on a coarse relaxed
-  lattice: nodes ``COARSE_RES`` apart where the footprint's inscribed disk (optimistically)
-  fits, ``COARSE_HEADINGS`` headings, and a mode (translating / turning); edges: a
-  translation of two coarse cells along the heading either way (distance / speed; along
-  a neighbouring lattice direction at ``1 + COARSE_DRIFT_COST`` times that, so straight
-  lines between lattice directions need no turns), a heading step (angle / turn rate) in
-  the turning mode, and a mode change (``switch_penalty``). Plain distance fields are not
-  enough here, because turns and switch penalties dominate the cost (see
-  ``benchmarks/bench_nhp.py``). The lattice quantises directions and the weight favours
-  depth, so this ordering is informed but not admissible; the benchmark reports the cost
-  it gives up against ``"none"`` (and the trade-off over ``POTENTIAL_WEIGHT``).
+  and an obstacle-aware cost-to-go field that counts the turns and switches a corridor
+  forces. The field is the exact cost-to-go (a compiled Dijkstra backwards from the goal)
+  on a coarse relaxed lattice: nodes ``COARSE_RES`` apart where the footprint's inscribed
+  disk (optimistically) fits, ``COARSE_HEADINGS`` headings, and a mode (the last action
+  drove forwards / backwards / turned); edges: a translation of two coarse cells along
+  the heading (distance / speed; along a neighbouring lattice direction at
+  ``1 + COARSE_DRIFT_COST`` times that, so straight lines between lattice directions need
+  no turns), a heading step (angle / turn rate), and a mode change (``switch_penalty``,
+  forwards to backwards included). It is read at a node's exact pose (bilinear in
+  position, linear in heading). Plain distance fields are not enough here, because turns
+  and switch penalties dominate the cost (see ``benchmarks/bench_nhp.py``). The lattice
+  quantises directions and the weight favours depth, so this ordering is informed but not
+  admissible; the benchmark reports the cost it gives up against ``"none"`` (and the
+  trade-off over ``POTENTIAL_WEIGHT``).
 
-Collision checks: each motion is first tested against cheap conservative proofs of
-freedom (the world's clearance grid at the footprint's disk cover, see
-``baselines.planning``); a motion they cannot prove free is tested lazily, when its node
-is popped, with the models' ``CollisionChecker`` (``motions_free`` in batches of the
-pending motions of one action, ``motion_free`` for a few). So every motion of a returned
+The search loop is compiled (``baselines.nhp_search``, numba): about a microsecond an
+expansion, with an array heap (ties to the newest node: depth first on plateaus) and a
+visited array over the cells. Collision checks: each motion is first tested against cheap
+conservative proofs of freedom (the world's clearance grid at the footprint's disk
+cover, see ``baselines.planning``); a motion they cannot prove free is tested lazily,
+when its node is popped, with the models' own exact kernel (``envs.collision.swept_free``
+on the sub-steps ``CollisionChecker.motion_free`` uses). So every motion of a returned
 plan is free by the models' own test or by a proof at least as strict. A goal that even
 the footprint's inscribed disk cannot reach (``baselines.visibility``) is refused at once.
 
 The lattice (cells, successors, collision look-ups, estimates) is ``baselines.nhp_lattice``;
-this module holds the search loop, which only pushes, pops and books nodes.
+this module drives the compiled loop and turns its node arrays into a plan.
 
 >>> from envs.worlds import make_world
 >>> r = plan(make_world("maze"), (1, 1, 0), (9, 9, 0))
@@ -53,7 +57,6 @@ this module holds the search loop, which only pushes, pops and books nodes.
 
 from __future__ import annotations
 
-import heapq
 import math
 import time
 
@@ -63,6 +66,7 @@ from envs.angles import wrap_pi_float
 from envs.checks import check_positive
 from envs.kinematics import Action
 
+from . import nhp_search as nhs
 from .nhp_lattice import COARSE_DRIFT, COARSE_DRIFT_COST, COARSE_HEADINGS, COARSE_RES, Lattice
 from .planning import Budget, PlanResult, check_plan_args, geometry, plan_cost, start_and_goal
 from .visibility import VisibilityGraph
@@ -72,9 +76,7 @@ __all__ = ["HEURISTICS", "POTENTIAL_WEIGHT", "COARSE_RES", "COARSE_HEADINGS", "C
 
 HEURISTICS = ("none", "euclidean", "potential")
 #: Weight on the cost-to-go field of ``heuristic="potential"`` (1: plain A* order).
-POTENTIAL_WEIGHT = 1.2
-# lazy-check states of a node: its motion is proven free, waits for the exact check, collides
-_FREE, _PENDING, _COLLIDES = 0, 1, 2
+POTENTIAL_WEIGHT = 1.15
 
 
 def plan(world, start, goal, footprint=None, xy_res=0.1, theta_res=math.radians(5), dt=0.1, speed=2.0,
@@ -126,9 +128,13 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, theta_res=math.radians(
     if bound == math.inf:
         return result(False, [], np.zeros((0, 3)), 0,
                       "goal unreachable: no path exists even for the footprint's inscribed disk")
-    lattice.build_field(geo)
+    t1 = time.perf_counter()
+    lattice.build_field(geo, start)
+    t2 = time.perf_counter()
     found, nodes, budget, exact_checks = _search(lattice, geo.checker, start, Budget(max_expansions, time_limit, t0))
-    info = {"exact_checks": exact_checks, "generated": len(nodes[0]), "lower_bound_m": bound}
+    # the search loop's own time, apart from the set-up (tables, visibility test, field)
+    info = {"exact_checks": exact_checks, "generated": len(nodes[0]), "lower_bound_m": bound,
+            "field_s": t2 - t1, "search_s": time.perf_counter() - t2}
     if found < 0:
         reason = budget.reason or "open list exhausted: the goal is unreachable at this resolution"
         return result(False, [], np.zeros((0, 3)), budget.expansions, reason, **info)
@@ -136,118 +142,67 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, theta_res=math.radians(
     actions, poses = [], []
     n = found
     while n >= 0:
-        poses.append((X[n], Y[n], TH[n]))
+        poses.append((float(X[n]), float(Y[n]), float(TH[n])))
         if PAR[n] >= 0:
-            actions.append(ACT[n])
-        n = PAR[n]
+            actions.append(int(ACT[n]))
+        n = int(PAR[n])
     return result(True, actions[::-1], poses[::-1], budget.expansions, **info)
 
 
-def _search(lat: Lattice, checker, start, budget: Budget):
-    """Best-first search over ``lat`` from ``start``: (goal node or -1, node lists, budget, exact checks).
+def _grow(arrays, cap):
+    """The arrays copied into ones of length ``cap`` (the search's node and heap storage)."""
+    out = []
+    for arr in arrays:
+        new = np.empty(cap, arr.dtype)
+        new[:len(arr)] = arr
+        out.append(new)
+    return out
 
-    Nodes live in parallel lists (pose, parent, action, cost so far, lazy-check state); the
-    open list is a binary heap of ``(f, tie, node)``. A child whose motion no cheap proof
-    settles is pushed as pending and checked exactly when popped, together with every
-    other pending motion of its action (the models' batched check costs a fraction of a
-    single call per motion).
+
+def _search(lat: Lattice, checker, start, budget: Budget):
+    """Best-first search over ``lat`` from ``start``: (goal node or -1, node arrays, budget, exact checks).
+
+    The compiled loop (``nhp_search.search_chunk``) runs until it needs Python: for more
+    room in its arrays (doubled) or for a look at the clock.
     """
-    X, Y, TH, PAR, ACT, G, LAZY = [], [], [], [], [], [], []
-    closed = bytearray(lat.n_cells)
-    best = {}
-    heap = []
-    push, pop = heapq.heappush, heapq.heappop
-    STEP, TURN, IS_TURN, VEL = lat.STEP, lat.TURN, lat.IS_TURN, lat.VEL
-    n_actions = len(STEP)
-    dt, sp = lat.dt, lat.sp
-    lb = lat.grid.lower_bound
-    far_t, far_r = lat.far_t, lat.far_r
-    estimate, at_goal = lat.estimate, lat.at_goal
-    informed = lat.use_euclid  # uniform-cost order: no estimate to compute
-    # the cell arithmetic of Lattice.child_cell, inline: it runs for every child
-    x0, y0, inv_xy, inv_th, nth, plane, nx, ny = lat.x0, lat.y0, lat.inv_xy, lat.inv_th, lat.nth, lat.plane, \
-        lat.nx, lat.ny
-    pi = math.pi
-    free_translation, free_rotation, blocked_translation = lat.free_translation, lat.free_rotation, \
-        lat.blocked_translation
-    k0 = lat.cell(*start)
-    X.append(float(start[0])); Y.append(float(start[1])); TH.append(float(start[2]))
-    PAR.append(-1); ACT.append(-1); G.append(0.0); LAZY.append(_FREE)
-    pending = [[] for _ in range(n_actions)]
-    heap.append((estimate(X[0], Y[0], TH[0], -1, k0), 0, 0))
+    cap = 1 << 14
+    X, Y, TH, G, HK = (np.empty(cap) for _ in range(5))
+    PAR, HN = np.empty(cap, np.int32), np.empty(cap, np.int32)
+    ACT, LAZY = np.empty(cap, np.int8), np.empty(cap, np.int8)
+    KEY, HS = np.empty(cap, np.int64), np.empty(cap, np.int64)
+    closed = np.zeros(lat.n_cells, np.uint8)
+    best = np.full(lat.n_cells, math.inf)
+    X[0], Y[0], TH[0], G[0], PAR[0], ACT[0], LAZY[0] = start[0], start[1], start[2], 0.0, -1, -1, nhs.FREE
+    KEY[0] = k0 = lat.cell(*start)
     best[k0] = 0.0
-    keys = [k0]
-    exact_checks = 0
-    tie = 1
-    found = -1
-    while heap:
-        _, _, n = pop(heap)
-        key = keys[n]
-        if closed[key]:
-            continue
-        if LAZY[n]:
-            if LAZY[n] == _PENDING:
-                batch = [m for m in pending[ACT[n]] if LAZY[m] == _PENDING and not closed[keys[m]]]
-                pending[ACT[n]] = []
-                if n not in batch:
-                    batch.append(n)
-                v, om = VEL[ACT[n]]
-                if len(batch) < 4:  # a batched call has a fixed cost of a few single ones
-                    batch = [n]
-                    ok = [checker.motion_free((X[PAR[n]], Y[PAR[n]], TH[PAR[n]]), v, om, dt)]
-                else:
-                    parents = [PAR[m] for m in batch]
-                    ok = checker.motions_free(np.array([(X[p], Y[p], TH[p]) for p in parents]), v, om,
-                                              dt).tolist()
-                exact_checks += len(batch)
-                for m, free in zip(batch, ok):
-                    LAZY[m] = _FREE if free else _COLLIDES
-            if LAZY[n] == _COLLIDES:
-                continue
-        closed[key] = 1
-        x, y, th, g, last = X[n], Y[n], TH[n], G[n], ACT[n]
-        if at_goal(x, y, th):
-            found = n
+    HK[0], HS[0], HN[0] = lat.estimate(*start, -1), 0, 0
+    cnt = np.zeros(nhs.N_COUNTERS, np.int64)
+    cnt[nhs.C_NODES], cnt[nhs.C_HEAP], cnt[nhs.C_SEQ], cnt[nhs.C_FOUND], cnt[nhs.C_RESUME] = 1, 1, 1, -1, -1
+    LI = lat.LI.copy()
+    LI[nhs.I_MAX_EXPANSIONS] = budget.max_expansions
+    LI[nhs.I_CHUNK] = 1 << 13  # a few milliseconds between looks at the clock
+    sweeps = [checker.sweep_margin(v, om, lat.dt) for v, om in lat.VEL]
+    SUBN = np.array([n for n, _ in sweeps], np.int64)
+    DELTA = np.array([d for _, d in sweeps])
+    tables = checker.kernel_tables()
+    while True:
+        status = nhs.search_chunk(X, Y, TH, G, PAR, ACT, LAZY, KEY, HK, HS, HN, closed, best, cnt, LI, lat.LF,
+                                  lat.STEP, lat.TURN, SUBN, DELTA, lat.grid, lat.discs, lat.field, *tables)
+        budget.expansions = int(cnt[nhs.C_EXPANSIONS])
+        if status == nhs.NEED_SPACE:
+            cap *= 2
+            X, Y, TH, G, HK, PAR, HN, ACT, LAZY, KEY, HS = _grow((X, Y, TH, G, HK, PAR, HN, ACT, LAZY, KEY, HS), cap)
+        elif status == nhs.NEED_CLOCK:
+            if budget.time_limit is not None and time.perf_counter() - budget.t0 > budget.time_limit:
+                budget.reason = f"time_limit={budget.time_limit} s reached"
+                break
+        else:
+            if status == nhs.DONE_BUDGET:
+                budget.reason = f"max_expansions={budget.max_expansions} reached"
             break
-        if budget.spent():
-            break
-        c, s = math.cos(th), math.sin(th)
-        # One look-up settles most motions far from everything: the footprint stays within
-        # R of (x, y) while turning and within R + L while translating.
-        cl0 = lb(x, y)
-        all_free, turns_free = cl0 > far_t, cl0 > far_r
-        for a in range(n_actions):
-            if IS_TURN[a]:
-                nx_, ny_, nth_ = x, y, wrap_pi_float(th + TURN[a])
-            else:
-                nx_, ny_, nth_ = x + STEP[a] * c, y + STEP[a] * s, th
-            ix = int((nx_ - x0) * inv_xy)
-            iy = int((ny_ - y0) * inv_xy)
-            if ix < 0 or iy < 0:
-                continue
-            key2 = (int((nth_ + pi) * inv_th) % nth) * plane + (iy if iy < ny else ny - 1) * nx + \
-                (ix if ix < nx else nx - 1)
-            if closed[key2]:
-                continue
-            g2 = g + dt + (sp if (last >= 0 and a != last) else 0.0)
-            if g2 >= best.get(key2, math.inf):
-                continue
-            if IS_TURN[a]:
-                sure = turns_free or free_rotation(x, y, th + TURN[a] / 2)
-            else:
-                sure = all_free or free_translation(x, y, c, s, 1.0 if STEP[a] > 0 else -1.0)
-                if not sure and blocked_translation(nx_, ny_):
-                    continue
-            if sure:
-                best[key2] = g2  # lazily checked nodes do not block cheaper ones
-            X.append(nx_); Y.append(ny_); TH.append(nth_)
-            PAR.append(n); ACT.append(a); G.append(g2); LAZY.append(_FREE if sure else _PENDING)
-            if not sure:
-                pending[a].append(len(X) - 1)
-            keys.append(key2)
-            push(heap, (g2 + estimate(nx_, ny_, nth_, a, key2) if informed else g2, tie, len(X) - 1))
-            tie += 1
-    return found, (X, Y, TH, PAR, ACT), budget, exact_checks
+    n = int(cnt[nhs.C_NODES])
+    found = int(cnt[nhs.C_FOUND]) if status == nhs.DONE_FOUND else -1
+    return found, (X[:n], Y[:n], TH[:n], PAR[:n], ACT[:n]), budget, int(cnt[nhs.C_CHECKS])
 
 
 # ----------------------------------------------------------------------------- policy

@@ -1,8 +1,7 @@
 """The search lattice of NHP (``baselines.nhp``): cells, successors, freedom proofs, estimates.
 
-Everything the best-first loop of ``baselines.nhp`` asks about a node lives here, as
-plain numbers and arrays on one :class:`Lattice` per query, so that the loop itself only
-pushes, pops and books nodes (and can be compiled on its own):
+Everything the best-first loop (``baselines.nhp_search.search_chunk``) asks about a node
+is set up here, as flat arrays on one :class:`Lattice` per query:
 
 - cells: the ``xy_res x xy_res x theta_res`` grid over Cspace whose cells are expanded
   once; ``Lattice.cell``;
@@ -12,33 +11,44 @@ pushes, pops and books nodes (and can be compiled on its own):
   ``theta + omega dt`` (wrapped); the loop evaluates these closed forms inline and the
   tests check that ``integrate`` replays every plan to 1e-9;
 - collision look-ups: cheap conservative proofs of freedom from the world's clearance
-  grid at the footprint's disk cover (``free_translation``, ``free_rotation``), and a
-  cheap proof of collision (``blocked_translation``: the inscribed disk overlaps an
+  grid at the footprint's disk cover (``need_t``, ``need_r``, ``far_t``, ``far_r``), and a
+  cheap proof of collision (the inscribed disk at a translation's end overlaps an
   obstacle). A motion neither proves is left to the models' exact ``CollisionChecker``;
-- estimates of the cost to go (``estimate``): the admissible ``euclid_estimate`` and the
-  coarse cost-to-go field of ``coarse_cost_to_go`` (see ``baselines.nhp``'s docstring).
+- estimates of the cost to go: the admissible :func:`euclid_estimate` and the coarse
+  cost-to-go field of :func:`coarse_cost_to_go`.
+
+The coarse lattice behind ``heuristic="potential"`` has nodes ``COARSE_RES`` apart where
+the footprint's inscribed disk (optimistically) fits, ``COARSE_HEADINGS`` headings and
+three modes: the last action drove forwards, backwards, or turned. Heading ``k`` drives
+along its own lattice direction (two cells) and, so that straight lines between lattice
+directions need no turns, along its neighbours' at ``1 + COARSE_DRIFT_COST`` times the
+duration; a turn step costs its angle over the turn rate and a mode change
+``switch_penalty``, as a real switch does (driving forwards then backwards costs one too).
+Its cost to go is an exact Dijkstra from the goal nodes, compiled (``coarse_cost_to_go_kernel``;
+a translation edge is usable where the inscribed disk, optimistically, fits at its ends and
+at seven points between).
 
 >>> from baselines.planning import geometry
 >>> from envs.worlds import make_world
 >>> lat = Lattice(geometry(make_world("empty"), None), (9.0, 9.0, 0.0), heuristic="euclidean")
->>> lat.STEP, lat.at_goal(9.1, 9.0, 0.1), lat.at_goal(9.5, 9.0, 0.0)
-((0.2, -0.2, 0.0, 0.0), True, False)
+>>> lat.STEP.tolist(), lat.at_goal(9.1, 9.0, 0.1), lat.at_goal(9.5, 9.0, 0.0)
+([0.2, -0.2, 0.0, 0.0], True, False)
 """
 
 from __future__ import annotations
 
 import math
-from array import array
 
 import numpy as np
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from envs.angles import TWO_PI, wrap_pi, wrap_pi_float
+from envs.jit import njit
 from envs.kinematics import Action, action_velocities
 
-__all__ = ["COARSE_RES", "COARSE_HEADINGS", "COARSE_DRIFT", "COARSE_DRIFT_COST", "FAR", "Lattice",
-           "euclid_estimate", "coarse_graph", "coarse_cost_to_go"]
+from . import nhp_search as ks
+
+__all__ = ["COARSE_RES", "COARSE_HEADINGS", "COARSE_DRIFT", "COARSE_DRIFT_COST", "COARSE_REACH", "COARSE_STOP",
+           "FAR", "Lattice", "euclid_estimate", "coarse_cost_to_go", "coarse_edges_kernel", "coarse_cost_to_go_kernel"]
 
 #: Node spacing (m) of the coarse lattice behind the potential heuristic.
 COARSE_RES = 0.25
@@ -48,150 +58,85 @@ COARSE_HEADINGS = 16
 COARSE_DRIFT = 1
 #: Relative extra duration of a drifting lattice step (off the heading's own direction).
 COARSE_DRIFT_COST = 0.75
+#: Length (in COARSE_RES) of a lattice translation: its direction rounded to whole cells.
+COARSE_REACH = 2
+#: The coarse Dijkstra stops at ``a * c + b`` seconds, ``c`` the first cost it settles at the
+#: start's node: states beyond cost more than any plan a weighted search would look at.
+COARSE_STOP = (1.25, 2.0)
 #: The estimate of unreached coarse states: explored last, never pruned.
-FAR = 1e6
+FAR = ks.FAR
 # Lattice nodes this many COARSE_RES beyond the goal tolerance count as goal nodes.
 _GOAL_SLACK = 0.75
-# Actions from this number on are turns (a plain int: compared on the hot path).
-_FIRST_TURN = int(Action.CCW)
+_HEURISTIC_CODES = {"none": 0, "euclidean": 1, "potential": 2}
 
 
 def euclid_estimate(dx, dy, th, last, goal_th, tol_pos, tol_th, speed, turn_rate, sp):
     """Admissible cost-to-go from a pose (see ``baselines.nhp``'s docstring, ``"euclidean"``).
 
-    ``(dx, dy)``: the goal minus the position; ``last``: the last action (-1 for none).
+    ``(dx, dy)``: the goal minus the position; ``last``: the last action (-1 for none);
+    ``tol_th``: the heading tolerance (None: any heading).
     """
-    d = math.hypot(dx, dy) - tol_pos
-    h = 0.0
-    need_t = d > 0.0
-    if need_t:
-        h = d / speed
-    need_r = False
-    if tol_th is not None:
-        e = abs(wrap_pi_float(th - goal_th)) - tol_th
-        if e > 0.0:
-            h += e / turn_rate
-            need_r = True
-    if need_t and need_r:
-        h += sp
-    elif last >= 0 and ((need_t and last >= _FIRST_TURN) or (need_r and last < _FIRST_TURN)):
-        h += sp
-    return h
+    return ks.euclid_kernel(float(dx), float(dy), float(th), int(last), float(goal_th), float(tol_pos),
+                            -1.0 if tol_th is None else float(tol_th), float(speed), float(turn_rate), float(sp))
 
 
-def coarse_graph(geo, speed, turn_rate, sp):
-    """The coarse lattice's graph (goal-independent, so cached on the world).
+def _coarse_moves(speed):
+    """(OFF, NOFF, WOFF): per lattice heading, its translation offsets (cells) and their durations."""
+    K, rc = COARSE_HEADINGS, COARSE_RES
+    own = [(int(round(COARSE_REACH * math.cos(TWO_PI * j / K))), int(round(COARSE_REACH * math.sin(TWO_PI * j / K))))
+           for j in range(K)]
+    M = 2 * COARSE_DRIFT + 1
+    OFF = np.zeros((K, M, 2), np.int64)
+    WOFF = np.zeros((K, M))
+    for k in range(K):
+        for i, j in enumerate(range(k - COARSE_DRIFT, k + COARSE_DRIFT + 1)):
+            OFF[k, i] = own[j % K]
+            WOFF[k, i] = math.hypot(*own[j % K]) * rc / speed * (1.0 + (COARSE_DRIFT_COST if j != k else 0.0))
+    return OFF, np.full(K, M, np.int64), WOFF
 
-    Returns ``(graph, ok, gx, gy)``: the undirected csr graph over
-    ``(mode, heading, iy, ix)`` nodes, the usable-node mask and the node coordinates.
+
+def coarse_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp, start=None):
+    """Cost-to-go of the coarse lattice, ``D[mode, k, iy, ix]`` (inf where the goal is not reached).
+
+    At node ``(xmin + ix COARSE_RES, ymin + iy COARSE_RES)``, heading
+    ``2 pi k / COARSE_HEADINGS``; ``mode`` 0 / 1 / 2: the last action drove forwards / drove
+    backwards / turned (any mode for the first action: take the cheapest). With ``start``,
+    only states up to ``COARSE_STOP`` of the start's cost are computed (the rest: inf).
     """
-    key = ("nhp_coarse_graph", geo.footprint.key, speed, turn_rate, sp, COARSE_RES, COARSE_HEADINGS,
-           COARSE_DRIFT, COARSE_DRIFT_COST)
-    return geo.world.cached(key, lambda: _build_coarse_graph(geo, speed, turn_rate, sp))
-
-
-def _build_coarse_graph(geo, speed, turn_rate, sp):
     xmin, ymin, xmax, ymax = geo.world.bounds
     rc, K = COARSE_RES, COARSE_HEADINGS
     ncx = int(math.floor((xmax - xmin) / rc + 1e-9)) + 1
     ncy = int(math.floor((ymax - ymin) / rc + 1e-9)) + 1
-    floor = max(0.0, geo.footprint.inscribed_radius - rc / 2)
-
-    def usable(px, py):
-        # Optimistic: the nearest node's clearance must beat the inscribed radius less half
-        # a coarse cell, so narrow passages stay open.
-        inside = (px >= xmin) & (px <= xmax) & (py >= ymin) & (py <= ymax)
-        return inside & (geo.clearance.nearest_values(px, py) > floor)
-
-    gx, gy = np.meshgrid(xmin + rc * np.arange(ncx), ymin + rc * np.arange(ncy))
-    ok = usable(gx, gy)                                    # (ncy, ncx)
-    n_plane = ncx * ncy
-    idx = np.arange(n_plane).reshape(ncy, ncx)
-    rows, cols, ws = [], [], []
-    samples = np.linspace(0.0, 1.0, 9)
-    moves = []  # per direction j: the valid (src, dst) node pairs and the step's duration
-    for j in range(K):
-        a = TWO_PI * j / K
-        ox, oy = int(round(2 * math.cos(a))), int(round(2 * math.sin(a)))
-        # edges (iy, ix) -> (iy + oy, ix + ox) inside the grid, both ends usable, samples usable
-        y0, y1 = max(0, -oy), min(ncy, ncy - oy)
-        x0, x1 = max(0, -ox), min(ncx, ncx - ox)
-        good = ok[y0:y1, x0:x1] & ok[y0 + oy:y1 + oy, x0 + ox:x1 + ox]
-        sx, sy = gx[y0:y1, x0:x1], gy[y0:y1, x0:x1]
-        for t in samples[1:-1]:
-            good &= usable(sx + t * ox * rc, sy + t * oy * rc)
-        moves.append((idx[y0:y1, x0:x1][good], idx[y0 + oy:y1 + oy, x0 + ox:x1 + ox][good],
-                      math.hypot(ox, oy) * rc / speed))
-    for k in range(K):
-        # Heading k translates along its own lattice direction and, as a relaxation that keeps
-        # straight lines between lattice directions free of turns, along the neighbouring ones.
-        for j in range(k - COARSE_DRIFT, k + COARSE_DRIFT + 1):
-            src, dst, w = moves[j % K]
-            rows.append(k * n_plane + src)  # mode 0 (translating)
-            cols.append(k * n_plane + dst)
-            ws.append(np.full(len(src), w * (1.0 + (COARSE_DRIFT_COST if j != k else 0.0))))
-    okf = idx[ok]
-    for k in range(K):  # turning in place (mode 1) and the mode switches
-        rows.append((K + k) * n_plane + okf)
-        cols.append((K + (k + 1) % K) * n_plane + okf)
-        ws.append(np.full(len(okf), (TWO_PI / K) / turn_rate))
-        rows.append(k * n_plane + okf)
-        cols.append((K + k) * n_plane + okf)
-        ws.append(np.full(len(okf), max(sp, 1e-9)))  # an explicit zero would vanish from the matrix
-    n_nodes = 2 * K * n_plane
-    graph = coo_matrix((np.concatenate(ws), (np.concatenate(rows), np.concatenate(cols))),
-                       shape=(n_nodes, n_nodes)).tocsr()
-    return graph, ok, gx, gy
-
-
-def coarse_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp):
-    """Cost-to-go of the coarse lattice, ``D[mode, k, iy, ix]`` (inf where the goal is not reached).
-
-    At node ``(xmin + ix COARSE_RES, ymin + iy COARSE_RES)``, heading
-    ``2 pi k / COARSE_HEADINGS``; ``mode`` 0: translating (or no action yet), 1: turning.
-    """
-    graph, ok, gx, gy = coarse_graph(geo, speed, turn_rate, sp)
-    K = COARSE_HEADINGS
-    ncy, ncx = ok.shape
-    n_plane = ncx * ncy
-    idx = np.arange(n_plane).reshape(ncy, ncx)
-    # goal states: usable nodes near the goal position, headings near the goal heading
-    d = np.hypot(gx - goal[0], gy - goal[1])
-    near = ok & (d <= tol_pos + _GOAL_SLACK * COARSE_RES)
+    d = np.hypot(*np.meshgrid(xmin + rc * np.arange(ncx) - goal[0], ymin + rc * np.arange(ncy) - goal[1]))
+    OFF, NOFF, WOFF = _coarse_moves(speed)
+    ok, EV = geo.world.cached(("nhp_coarse_edges", geo.footprint.inscribed_radius, rc, OFF.tobytes(), NOFF.tobytes()),
+                              lambda: _coarse_edges(geo, ncx, ncy, OFF, NOFF))
+    okp = ok.reshape(ncy, ncx)
+    near = okp & (d <= tol_pos + _GOAL_SLACK * rc)
     if not near.any():
-        near = d == d[ok].min() if ok.any() else d == d.min()
+        near = d == d[okp].min() if okp.any() else d == d.min()
     if tol_th is None:
-        ks = np.arange(K)
+        kk = np.arange(K)
     else:
-        ks = np.flatnonzero(np.abs(wrap_pi(TWO_PI * np.arange(K) / K - goal[2])) <= tol_th + math.pi / K)
-    plane = idx[near]
-    goals = np.concatenate([(m * K + k) * n_plane + plane for m in (0, 1) for k in ks])
-    dist = dijkstra(graph, directed=False, indices=goals, min_only=True)
-    return dist.reshape(2, K, ncy, ncx)
+        kk = np.flatnonzero(np.abs(wrap_pi(TWO_PI * np.arange(K) / K - goal[2])) <= tol_th + math.pi / K)
+    plane = np.flatnonzero(near.ravel())
+    goals = np.concatenate([(m * K + k) * ncx * ncy + plane for m in range(3) for k in kk]).astype(np.int64)
+    if start is None:
+        start_plane = -1
+    else:
+        start_plane = min(max(int(round((start[1] - ymin) / rc)), 0), ncy - 1) * ncx + \
+            min(max(int(round((start[0] - xmin) / rc)), 0), ncx - 1)
+    return coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, (TWO_PI / K) / turn_rate, max(sp, 0.0),
+                                       goals, start_plane, np.array(COARSE_STOP, dtype=float))
 
 
-def _resample(D, xy_res, nx, ny):
-    """``D`` (2, K, ncy, ncx) at the centres of the search's cells (2, K, ny, nx), bilinear.
-
-    Separable interpolation matrices; unreached nodes get zero weight, so values near walls
-    come from the reachable side; cells with no reached neighbour get ``FAR``.
-    """
-    _, K, ncy, ncx = D.shape
-
-    def weights(n_fine, n_coarse):
-        u = (np.arange(n_fine) + 0.5) * xy_res / COARSE_RES
-        i0 = np.clip(np.floor(u).astype(int), 0, n_coarse - 2)
-        f = np.clip(u - i0, 0.0, 1.0)
-        W = np.zeros((n_fine, n_coarse))
-        W[np.arange(n_fine), i0] = 1.0 - f
-        W[np.arange(n_fine), i0 + 1] += f
-        return W
-
-    Wx, Wy = weights(nx, ncx), weights(ny, ncy)
-    reached = np.isfinite(D)
-    num = Wy @ (np.where(reached, D, 0.0) @ Wx.T)
-    den = Wy @ (reached @ Wx.T)
-    return np.where(den > 1e-9, num / np.maximum(den, 1e-12), FAR)
+def _coarse_edges(geo, ncx, ncy, OFF, NOFF):
+    grid = geo.clearance
+    # Optimistic: the nearest clearance node must beat the inscribed radius less half a
+    # coarse cell, so narrow passages stay open.
+    floor = max(0.0, geo.footprint.inscribed_radius - COARSE_RES / 2)
+    return coarse_edges_kernel(grid.values, grid.x0, grid.y0, grid.res, floor,
+                                  np.array(geo.world.bounds, dtype=float), ncx, ncy, COARSE_RES, OFF, NOFF)
 
 
 class Lattice:
@@ -199,9 +144,10 @@ class Lattice:
 
     Arguments as ``baselines.nhp.plan``'s (``geo``: the world's ``baselines.planning.Geometry``,
     ``goal``: a checked (3,) pose, ``tol``: ``(position, heading or None)``, ``weight``:
-    the factor on the estimate). Attributes are plain floats, tuples indexed by action
-    number (``STEP``, ``TURN``, ``IS_TURN``) and flat arrays (``field``: the cost-to-go
-    at ``(mode * K + heading) * plane + iy * nx + ix``).
+    the factor on the estimate of ``"potential"``). Attributes: ``STEP``, ``TURN``
+    (per action number), ``LI`` / ``LF`` (the parameters of ``nhp_search.search_chunk``),
+    ``grid`` (the clearance values), ``discs`` (the footprint's disk cover, body frame),
+    ``field`` (the coarse cost-to-go, after :meth:`build_field`).
     """
 
     def __init__(self, geo, goal, xy_res=0.1, theta_res=math.radians(5), dt=0.1, speed=2.0,
@@ -216,39 +162,50 @@ class Lattice:
         self.plane = self.nx * self.ny
         self.n_cells = self.nth * self.plane
         self.dt, self.sp = dt, switch_penalty
-        # successors, by action number
-        L, dth = speed * dt, turn_rate * dt
         self.VEL = tuple(action_velocities(a, speed, turn_rate) for a in Action)
-        self.STEP = tuple(v * dt for v, _ in self.VEL)
-        self.TURN = tuple(om * dt for _, om in self.VEL)
-        self.IS_TURN = tuple(om != 0.0 for _, om in self.VEL)
-        # freedom proofs (see baselines.planning): disks of radius rho cover the footprint
-        self.grid = geo.clearance
-        self.discs = geo.disk_centres
-        self.L = L
-        self.need_t = geo.disk_radius + L / 4 + 1e-9                   # samples at 1/4 and 3/4 of each disk's path
-        self.need_r = geo.disk_radius + geo.disk_reach * dth / 2 + 1e-9  # the arc's midpoint, half an arc away
-        R = geo.footprint.circumscribed_radius
-        self.far_t, self.far_r = R + L + 1e-9, R + 1e-9                # the footprint stays within these
-        self.r_in = geo.footprint.inscribed_radius
-        # the goal: an inner margin so that the env's own test (same floats, <=) agrees at the boundary
+        self.STEP = np.array([v * dt for v, _ in self.VEL])
+        self.TURN = np.array([om * dt for _, om in self.VEL])
+        L, dth = speed * dt, turn_rate * dt
         self.goal = (float(goal[0]), float(goal[1]), float(goal[2]))
         self.tol_pos, self.tol_th = tol
-        self.tol_pos_in = self.tol_pos - 1e-9
-        self.tol_th_in = None if self.tol_th is None else self.tol_th - 1e-9
         self.speed, self.turn_rate = speed, turn_rate
-        self.use_euclid = heuristic != "none"
-        self.use_field = heuristic == "potential"
-        self.weight = weight if self.use_field else 1.0
-        self.xy_res = xy_res
-        self.field = array("d")
+        self.heuristic = heuristic
+        self.grid = np.ascontiguousarray(geo.clearance.values, dtype=float)
+        self.discs = np.array(geo.disk_centres, dtype=float).reshape(-1, 2)
+        self.field = np.full((3, 1, 2, 2), FAR)
+        LI = np.zeros(ks.N_INTS, np.int64)
+        LI[ks.I_NX], LI[ks.I_NY], LI[ks.I_NTH] = self.nx, self.ny, self.nth
+        LI[ks.I_HEURISTIC] = _HEURISTIC_CODES[heuristic]
+        LI[ks.I_HAS_TOL_TH] = self.tol_th is not None
+        LF = np.zeros(ks.N_FLOATS)
+        R = geo.footprint.circumscribed_radius
+        g = geo.clearance
+        for i, v in ((ks.F_X0, self.x0), (ks.F_Y0, self.y0), (ks.F_INV_XY, self.inv_xy), (ks.F_INV_TH, self.inv_th),
+                     (ks.F_DT, dt), (ks.F_SP, switch_penalty), (ks.F_GX, self.goal[0]), (ks.F_GY, self.goal[1]),
+                     (ks.F_GTH, self.goal[2]), (ks.F_TOL_POS, self.tol_pos),
+                     (ks.F_TOL_TH, -1.0 if self.tol_th is None else self.tol_th),
+                     # an inner margin so that the env's own test (same floats, <=) agrees at the boundary
+                     (ks.F_TOL_POS_IN, self.tol_pos - 1e-9),
+                     (ks.F_TOL_TH_IN, -1.0 if self.tol_th is None else self.tol_th - 1e-9),
+                     (ks.F_SPEED, speed), (ks.F_TURN_RATE, turn_rate),
+                     (ks.F_WEIGHT, weight if heuristic == "potential" else 1.0),
+                     # disks of radius rho cover the footprint (see baselines.planning): samples at 1/4
+                     # and 3/4 of each disk's path; the turn's midpoint, half an arc away
+                     (ks.F_NEED_T, geo.disk_radius + L / 4 + 1e-9),
+                     (ks.F_NEED_R, geo.disk_radius + geo.disk_reach * dth / 2 + 1e-9),
+                     # the footprint stays within these of the reference point
+                     (ks.F_FAR_T, R + L + 1e-9), (ks.F_FAR_R, R + 1e-9),
+                     (ks.F_R_IN, geo.footprint.inscribed_radius), (ks.F_L, L),
+                     (ks.F_GRID_X0, g.x0), (ks.F_GRID_Y0, g.y0), (ks.F_GRID_RES, g.res),
+                     (ks.F_COARSE_X0, self.x0), (ks.F_COARSE_Y0, self.y0), (ks.F_COARSE_RES, COARSE_RES)):
+            LF[i] = v
+        self.LI, self.LF = LI, LF
 
-    def build_field(self, geo):
+    def build_field(self, geo, start=None):
         """Compute the coarse cost-to-go field of ``heuristic="potential"`` (a Dijkstra run; before searching)."""
-        if self.use_field and not self.field:
-            D = coarse_cost_to_go(geo, self.goal, self.tol_pos, self.tol_th, self.speed, self.turn_rate, self.sp)
-            T = _resample(D, self.xy_res, self.nx, self.ny)
-            self.field = array("d", T.ravel().tobytes())  # python floats on indexing, no copy loop
+        if self.heuristic == "potential":
+            self.field = coarse_cost_to_go(geo, self.goal, self.tol_pos, self.tol_th, self.speed, self.turn_rate,
+                                           self.sp, start)
 
     def cell(self, x, y, th):
         """The cell index of a pose (positions clamped into the grid)."""
@@ -257,69 +214,176 @@ class Lattice:
         ib = int((th + math.pi) * self.inv_th) % self.nth
         return ib * self.plane + iy * self.nx + ix
 
-    def child_cell(self, x, y, th):
-        """The cell of a successor, or -1 when it lies below the grid's lower bounds."""
-        ix = int((x - self.x0) * self.inv_xy)
-        iy = int((y - self.y0) * self.inv_xy)
-        if ix < 0 or iy < 0:
-            return -1
-        nx, ny = self.nx, self.ny
-        return (int((th + math.pi) * self.inv_th) % self.nth) * self.plane + \
-            (iy if iy < ny else ny - 1) * nx + (ix if ix < nx else nx - 1)
-
     def at_goal(self, x, y, th):
+        """The search's goal test (inside the tolerance by a 1e-9 margin)."""
         gx, gy, gth = self.goal
-        if math.hypot(x - gx, y - gy) > self.tol_pos_in:
+        if math.hypot(x - gx, y - gy) > self.tol_pos - 1e-9:
             return False
-        return self.tol_th_in is None or abs(wrap_pi_float(th - gth)) <= self.tol_th_in
+        return self.tol_th is None or abs(wrap_pi_float(th - gth)) <= self.tol_th - 1e-9
 
-    def free_translation(self, x, y, c, s, sgn):
-        """Proof that translating by ``sgn * L`` along heading ``(c, s)`` is free."""
-        lb, need = self.grid.lower_bound, self.need_t
-        ddx, ddy = sgn * self.L * c, sgn * self.L * s
-        for ox, oy in self.discs:
-            cx, cy = x + c * ox - s * oy, y + s * ox + c * oy
-            if lb(cx + 0.25 * ddx, cy + 0.25 * ddy) <= need or lb(cx + 0.75 * ddx, cy + 0.75 * ddy) <= need:
-                return False
-        return True
+    def estimate(self, x, y, th, last):
+        """The weighted estimate of the cost to go from a pose reached by action ``last`` (-1: none)."""
+        if self.heuristic == "none":
+            return 0.0
+        gx, gy, gth = self.goal
+        h = euclid_estimate(gx - x, gy - y, th, last, gth, self.tol_pos, self.tol_th, self.speed, self.turn_rate,
+                            self.sp)
+        if self.heuristic == "euclidean":
+            return h
+        mode = -1 if last < 0 else min(int(last), int(Action.CCW))
+        return self.LF[ks.F_WEIGHT] * max(h, ks.field_value(self.field, self.x0, self.y0, COARSE_RES, float(x),
+                                                            float(y), float(th), mode))
 
-    def free_rotation(self, x, y, thm):
-        """Proof that a turn step whose midpoint heading is ``thm`` is free."""
-        c, s = math.cos(thm), math.sin(thm)
-        lb, need = self.grid.lower_bound, self.need_r
-        for ox, oy in self.discs:
-            if lb(x + c * ox - s * oy, y + s * ox + c * oy) <= need:
-                return False
-        return True
 
-    def blocked_translation(self, x, y):
-        """Proof that a translation ending at (x, y) collides: the inscribed disk there overlaps an obstacle."""
-        return self.grid.upper_bound(x, y) < self.r_in - 1e-9
+# ----------------------------------------------------------------------------- compiled kernels
 
-    def estimate(self, x, y, th, last, key):
-        """The weighted estimate of the cost to go from a node of cell ``key`` reached by action ``last``."""
-        h = 0.0
-        if self.use_euclid:
-            gx, gy, gth = self.goal
-            h = euclid_estimate(gx - x, gy - y, th, last, gth, self.tol_pos, self.tol_th, self.speed,
-                                self.turn_rate, self.sp)
-        if self.use_field:
-            hf = self._field_at(th, 1 if last >= _FIRST_TURN else 0, key % self.plane)
-            if hf > h:
-                h = hf
-        return self.weight * h
+@njit
+def _usable(grid, gx0, gy0, res, floor, bounds, x, y):
+    if x < bounds[0] or x > bounds[2] or y < bounds[1] or y > bounds[3]:
+        return False
+    ix = min(max(int(round((x - gx0) / res)), 0), grid.shape[1] - 1)
+    iy = min(max(int(round((y - gy0) / res)), 0), grid.shape[0] - 1)
+    return grid[iy, ix] > floor
 
-    def _field_at(self, th, mode, ixy):
-        """The coarse cost-to-go at a search cell: linear in heading between lattice headings."""
-        K = COARSE_HEADINGS
-        q = (th % TWO_PI) * (K / TWO_PI)
-        k0 = int(q)
-        fk = q - k0
-        k0 %= K
-        base = mode * K
-        T, plane = self.field, self.plane
-        a = T[(base + k0) * plane + ixy]
-        b = T[(base + (k0 + 1) % K) * plane + ixy]
-        if a >= FAR or b >= FAR:
-            return a if b >= FAR else b
-        return a + fk * (b - a)
+
+@njit
+def coarse_edges_kernel(grid, gx0, gy0, res, floor, bounds, ncx, ncy, rc, OFF, NOFF):
+    """The coarse lattice's usable nodes ``ok[iy * ncx + ix]`` and edges ``EV[k, j, node]``.
+
+    A node is usable where the nearest clearance value beats ``floor``; the edge from a node
+    along ``OFF[k, j]`` where its far end and seven points between are usable too.
+    """
+    K, M = OFF.shape[0], OFF.shape[1]
+    plane = ncx * ncy
+    ok = np.zeros(plane, np.bool_)
+    for iy in range(ncy):
+        for ix in range(ncx):
+            ok[iy * ncx + ix] = _usable(grid, gx0, gy0, res, floor, bounds, bounds[0] + ix * rc, bounds[1] + iy * rc)
+    EV = np.zeros((K, M, plane), np.bool_)
+    for k in range(K):
+        for j in range(NOFF[k]):
+            ox, oy = OFF[k, j, 0], OFF[k, j, 1]
+            for iy in range(ncy):
+                for ix in range(ncx):
+                    qx, qy = ix + ox, iy + oy
+                    if not ok[iy * ncx + ix] or qx < 0 or qy < 0 or qx >= ncx or qy >= ncy or not ok[qy * ncx + qx]:
+                        continue
+                    x1, y1 = bounds[0] + ix * rc, bounds[1] + iy * rc
+                    free = True
+                    for t in range(1, 8):
+                        if not _usable(grid, gx0, gy0, res, floor, bounds, x1 + ox * rc * t / 8, y1 + oy * rc * t / 8):
+                            free = False
+                            break
+                    EV[k, j, iy * ncx + ix] = free
+    return ok, EV
+
+
+@njit
+def coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, goal_nodes, start_plane, reach):
+    """Dijkstra backwards from ``goal_nodes`` on the coarse lattice; returns ``D[mode, k, iy, ix]``.
+
+    Modes 0 / 1 / 2: the last action drove forwards / backwards / turned. Heading ``k``
+    drives along the offsets ``OFF[k, :NOFF[k]]`` (cells) for ``WOFF[k, j]`` seconds
+    (backwards in mode 1) where ``EV`` allows (see :func:`coarse_edges_kernel`), turns to
+    ``k +- 1`` for ``turn_cost``; changing mode costs ``sp``. ``goal_nodes``: flat indices
+    ``((mode * K + k) * ncy + iy) * ncx + ix``. Once a node of the plane cell
+    ``start_plane`` is settled at cost ``c``, the run stops beyond ``reach(c) = reach[0] * c
+    + reach[1]``: a search from there asks for no node that costs more (those stay inf).
+
+    The queue is Dial's: a ring of buckets as wide as the lightest positive edge, so a
+    node's entry never lands in the bucket being emptied (Dijkstra's order without a heap);
+    an entry whose node got cheaper since is skipped, which keeps it exact with zero-cost
+    switches too.
+    """
+    K = OFF.shape[0]
+    plane = ncx * ncy
+    n = 3 * K * plane
+    dist = np.full(n, np.inf)
+    w_min, w_max = turn_cost, max(turn_cost, sp)
+    for k in range(K):
+        for j in range(NOFF[k]):
+            w_min, w_max = min(w_min, WOFF[k, j]), max(w_max, WOFF[k, j])
+    if sp > 0.0:
+        w_min = min(w_min, sp)
+    nb = int(w_max / w_min) + 2
+    head = np.full(nb, -1, np.int64)
+    # live entries: at most one per edge (each node settles once; five in-edges at most)
+    cap = 6 * n + len(goal_nodes)
+    nxt = np.empty(cap, np.int64)
+    item = np.empty(cap, np.int64)
+    val = np.empty(cap)
+    free_top, used, live = -1, 0, 0
+    for g in goal_nodes:
+        if ok[g % plane] and dist[g] > 0.0:
+            dist[g] = 0.0
+            item[used], val[used], nxt[used] = g, 0.0, head[0]
+            head[0] = used
+            used += 1
+            live += 1
+    cur = 0
+    stop = np.inf
+    while live > 0:
+        e = head[cur]
+        if e < 0:
+            cur = (cur + 1) % nb
+            continue
+        head[cur] = nxt[e]
+        u, d = item[e], val[e]
+        nxt[e] = free_top  # recycle the entry
+        free_top = e
+        live -= 1
+        if d > dist[u]:
+            continue
+        if d > stop:
+            break
+        m, rest = u // (K * plane), u % (K * plane)
+        k, p = rest // plane, rest % plane
+        iy, ix = p // ncx, p % ncx
+        if p == start_plane and stop == np.inf:
+            stop = reach[0] * d + reach[1]
+        for r in range(9):  # the node's in-edges: translations, turns, mode changes
+            if r < 5:
+                if m < 2:
+                    if r >= NOFF[k]:
+                        continue
+                    # a translation into p: from p - o forwards (mode 0), from p + o backwards (mode 1)
+                    sgn = -1 if m == 0 else 1
+                    qx, qy = ix + sgn * OFF[k, r, 0], iy + sgn * OFF[k, r, 1]
+                    if qx < 0 or qy < 0 or qx >= ncx or qy >= ncy:
+                        continue
+                    q = qy * ncx + qx
+                    if not EV[k, r, q if m == 0 else p]:
+                        continue
+                    v = (m * K + k) * plane + q
+                    nd = d + WOFF[k, r]
+                elif r < 2:
+                    v = (m * K + (k + (1 if r == 0 else K - 1)) % K) * plane + p
+                    nd = d + turn_cost
+                else:
+                    continue
+            else:
+                m2 = r - 5
+                if m2 == m or m2 > 2:
+                    continue
+                v = (m2 * K + k) * plane + p
+                nd = d + sp
+            if nd < dist[v]:
+                dist[v] = nd
+                if free_top >= 0:
+                    e = free_top
+                    free_top = nxt[e]
+                elif used < cap:
+                    e = used
+                    used += 1
+                else:  # only zero-cost switches re-settle nodes; never seen, but never overrun
+                    continue
+                b = int(nd / w_min) % nb
+                item[e], val[e], nxt[e] = v, nd, head[b]
+                head[b] = e
+                live += 1
+    if stop < np.inf:
+        for v in range(n):
+            if dist[v] > stop:
+                dist[v] = np.inf
+    return dist.reshape(3, K, ncy, ncx)
+

@@ -1,4 +1,5 @@
-"""NHP: known plans, replay in the models and in NHUnicycle-v0, lower bounds, budgets, bad input."""
+"""NHP: known plans, replay in the models and in NHUnicycle-v0, lower bounds, budgets, bad input,
+S-corridors, and the compiled coarse Dijkstra against scipy's."""
 
 import math
 
@@ -9,16 +10,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import envs  # noqa: F401  (registers NHUnicycle-v0)
-from baselines import nhp
+from baselines import nhp, nhp_lattice, nhp_search
 from baselines.nhp import NHPPolicy
 from baselines.nhp_lattice import euclid_estimate
-from baselines.planning import plan_cost
+from baselines.planning import geometry, plan_cost
 from baselines.visibility import shortest_path
 from envs.angles import wrap_pi as wrap_angle
 from envs.collision import CollisionChecker
 from envs.footprint import Footprint
 from envs.kinematics import Action, action_velocities, integrate
-from envs.worlds import WORLDS, World
+from envs.worlds import WORLDS, World, s_corridor_world
 
 EMPTY = WORLDS["empty"](None)
 TOL = (0.2, math.radians(15))
@@ -264,3 +265,109 @@ def test_potential_beats_uniform_cost_on_hard_queries(name):
     assert ref.success and r.success
     assert r.expansions * 5 <= ref.expansions
     assert r.cost <= 1.05 * ref.cost
+
+
+# ----------------------------------------------------------------------------- S-corridors, compiled parts
+
+CORRIDOR_TOL = (0.15, math.radians(7.5))
+
+
+def corridor_query(seed):
+    """A random S-corridor and a corner-to-corner query through all of its gaps."""
+    world = s_corridor_world(seed)
+    rng = np.random.default_rng(seed)
+    return world, (0.7, 0.7, float(rng.uniform(-3, 3))), (9.3, 9.3, float(rng.uniform(-3, 3)))
+
+
+def test_s_corridor_worlds_are_seeded_walls_with_alternating_gaps():
+    assert s_corridor_world(4) == s_corridor_world(4) and s_corridor_world(4) != s_corridor_world(5)
+    for seed in range(6):
+        world = s_corridor_world(seed)
+        assert len(world.obstacles) == 3
+        across_y = all(np.ptp(o[:, 0]) < np.ptp(o[:, 1]) for o in world.obstacles)
+        gaps = []
+        for o in world.obstacles:  # the open side of each wall, along the wall's own direction
+            lo, hi = (o[:, 1].min(), o[:, 1].max()) if across_y else (o[:, 0].min(), o[:, 0].max())
+            assert hi - lo == pytest.approx(8.5)
+            gaps.append(lo > 0)
+        assert gaps[0] != gaps[1] != gaps[2]
+
+
+@pytest.mark.parametrize("seed", [0, 3])
+def test_corridor_plans_replay_in_env_and_beat_uniform_cost(seed):
+    world, start, goal = corridor_query(seed)
+    kw = dict(footprint=0.2, goal_tolerance=CORRIDOR_TOL)
+    r = nhp.plan(world, start, goal, **kw)
+    check_plan(world, start, goal, r, footprint=0.2, tol=CORRIDOR_TOL)
+    ref = nhp.plan(world, start, goal, heuristic="none", **kw)
+    assert ref.success and r.expansions * 10 <= ref.expansions and r.cost <= 1.05 * ref.cost
+    env = gym.make("NHUnicycle-v0", world=world, footprint=0.2, goal_tolerance=CORRIDOR_TOL)
+    env.reset(seed=0, options={"start": start, "goal": goal})
+    terminated, info = replay_env(env, r.actions)
+    assert terminated and info["is_success"]
+    env.close()
+
+
+def reference_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp):
+    """The coarse lattice's cost to go by scipy's Dijkstra on its explicit (reversed) graph."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import dijkstra
+
+    K, rc = nhp_lattice.COARSE_HEADINGS, nhp_lattice.COARSE_RES
+    OFF, NOFF, WOFF = nhp_lattice._coarse_moves(speed)
+    D = nhp_lattice.coarse_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp)
+    _, _, ncy, ncx = D.shape
+    ok, EV = geo.world._cache[("nhp_coarse_edges", geo.footprint.inscribed_radius, rc, OFF.tobytes(),
+                               NOFF.tobytes())]
+    plane = ncx * ncy
+    node = np.arange(plane)
+    ix, iy = node % ncx, node // ncx
+    src, dst, w = [], [], []  # edges of the forward graph: state -> next state
+    for k in range(K):
+        for j in range(NOFF[k]):
+            qx, qy = ix + OFF[k, j, 0], iy + OFF[k, j, 1]
+            inside = (qx >= 0) & (qy >= 0) & (qx < ncx) & (qy < ncy)
+            e = node[inside & EV[k, j]]
+            q = (qy * ncx + qx)[inside & EV[k, j]]
+            src += [k * plane + e, (K + k) * plane + q]  # forwards along o, backwards along -o
+            dst += [k * plane + q, (K + k) * plane + e]
+            w += [np.full(len(e), WOFF[k, j])] * 2
+        for dk in (1, K - 1):
+            src.append((2 * K + k) * plane + node)
+            dst.append((2 * K + (k + dk) % K) * plane + node)
+            w.append(np.full(plane, 2 * math.pi / K / turn_rate))
+        for m in range(3):
+            for m2 in range(3):
+                if m != m2:
+                    src.append((m * K + k) * plane + node)
+                    dst.append((m2 * K + k) * plane + node)
+                    w.append(np.full(plane, sp))
+    n = 3 * K * plane
+    g = coo_matrix((np.concatenate(w), (np.concatenate(src), np.concatenate(dst))), shape=(n, n)).tocsr()
+    goals = np.flatnonzero(D.ravel() == 0.0)
+    return D, dijkstra(g.T, indices=goals, min_only=True).reshape(D.shape)
+
+
+@pytest.mark.parametrize("name", ["maze", "bugtrap"])
+def test_compiled_coarse_dijkstra_matches_scipy(name):
+    geo = geometry(WORLDS[name](None), None)
+    D, ref = reference_cost_to_go(geo, (9.0, 9.0, 0.3), 0.2, math.radians(15), 2.0, math.pi / 2, 1.0)
+    assert np.isfinite(D).mean() > 0.5
+    np.testing.assert_allclose(D, ref, rtol=1e-9, atol=1e-9)
+
+
+def test_coarse_cost_to_go_known_answers():
+    # Goal (5, 5, 0): from 2 m behind it, heading 0, four 0.5 m lattice steps forwards;
+    # having last driven backwards or turned, one switch more.
+    geo = geometry(EMPTY, None)
+    D = nhp_lattice.coarse_cost_to_go(geo, (5.0, 5.0, 0.0), 0.2, math.radians(15), 2.0, math.pi / 2, 1.0)
+    iy, ix = 20, 12  # (3.0, 5.0) on the 0.25 m lattice
+    assert D[0, 0, iy, ix] == pytest.approx(1.0) and D[1, 0, iy, ix] == pytest.approx(2.0)
+    assert D[2, 0, iy, ix] == pytest.approx(2.0)
+    # the field at that pose is the node's value; with the start given, far states are cut off
+    assert nhp_search.field_value(D, 0.0, 0.0, 0.25, 3.0, 5.0, 0.0, -1) == pytest.approx(1.0)
+    cut = nhp_lattice.coarse_cost_to_go(geo, (5.0, 5.0, 0.0), 0.2, math.radians(15), 2.0, math.pi / 2, 1.0,
+                                        start=(3.0, 5.0, 0.0))
+    kept = np.isfinite(cut)
+    assert 0 < kept.mean() < np.isfinite(D).mean()
+    np.testing.assert_array_equal(cut[kept], D[kept])
