@@ -6,6 +6,8 @@ subprocess vector envs and rl-zoo3's ``--gym-packages envs`` need) work.
 
 - ``PushOrient-v0``: sensorless parts orienting by square pushes (or squeezes) on a
   possibilistic belief; oracle: Goldberg's planner (``baselines.goldberg``).
+- ``FenceOrient-v0``: sensorless parts orienting by alternating fences across a conveyor
+  belt (constrained square pushes); oracle: the fence design of ``baselines.fences``.
 - ``NHUnicycle-v0``: a nonholonomic unicycle among polygon obstacles; oracle: the NHP
   best-first planner (``baselines.nhp``).
 """
@@ -21,12 +23,20 @@ def register_envs() -> None:
         register(
             id="PushOrient-v0",
             entry_point="envs.push_orient:PushOrientEnv",
+            vector_entry_point="envs.vector.push_orient:PushOrientVectorEnv",
+            max_episode_steps=20,
+        )
+    if "FenceOrient-v0" not in registry:
+        register(
+            id="FenceOrient-v0",
+            entry_point="envs.fence_orient:FenceOrientEnv",
             max_episode_steps=20,
         )
     if "NHUnicycle-v0" not in registry:
         register(
             id="NHUnicycle-v0",
             entry_point="envs.nh_unicycle:NHUnicycleEnv",
+            vector_entry_point="envs.vector.nh_unicycle:NHUnicycleVectorEnv",
             max_episode_steps=500,
         )
 

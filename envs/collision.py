@@ -56,7 +56,7 @@ from .jit import njit
 from .kinematics import arc_poses
 from .worlds import World
 
-__all__ = ["CollisionChecker", "collision_checker", "check_pose", "CLEARANCE_RES"]
+__all__ = ["CollisionChecker", "collision_checker", "check_pose", "CLEARANCE_RES", "sweep_substeps", "swept_free"]
 
 #: Resolution (m) of the clearance grid behind the quick proofs of freedom.
 CLEARANCE_RES = 0.1
@@ -157,28 +157,51 @@ class CollisionChecker:
 
     # ------------------------------------------------------------------ internals
     def _substeps(self, v: float, omega: float, dt: float) -> tuple[int, float]:
-        def sag(n: int) -> float:
-            a = abs(omega) * dt / n
-            if a < 1e-12:
-                return 0.0
-            s = 1.0 - math.cos(a / 2)  # sagitta of a unit-radius arc of turn a
-            # rho <= |v| / |omega| + R for every footprint point (or |v|/|omega| for a disk's centre)
-            return (abs(v) * dt / n) * s / a + (0.0 if self.footprint.is_disk else self.R * s)
-
-        # the sagitta bounds an arc's distance to its chord only for turns up to pi
-        n = max(1, math.ceil(math.sqrt(sag(1) / self.margin)), math.ceil(abs(omega) * dt / math.pi))
-        while sag(n) > self.margin:
-            n += 1
-        return n, sag(n)
+        return sweep_substeps(v, omega, dt, self.R, self.footprint.is_disk, self.margin)
 
     def _free(self, poses: np.ndarray, delta: float) -> np.ndarray:
         """poses (N, J+1, 3) along each motion; True where the swept footprint grown by delta is free."""
-        poses = np.ascontiguousarray(poses, dtype=np.float64)
+        return swept_free(np.ascontiguousarray(poses, dtype=np.float64), float(delta), *self.kernel_tables())
+
+    def kernel_tables(self) -> tuple:
+        """``(disk_radius, av, an, bv, bn, bh, bk, bbox, bounds)``: the arrays :func:`swept_free`
+        takes (``disk_radius`` 0 for a polygon footprint), for callers that batch many checks."""
         if self.footprint.is_disk:
-            return _free_disk_kernel(poses, self.footprint.radius + delta, self._bv, self._bn, self._bh,
-                                     self._bk, self._bbox, self._bounds_arr)
-        return _free_polygon_kernel(poses, float(delta), self._av, self._an, self._bv, self._bn, self._bh,
-                                    self._bbox, self._bounds_arr)
+            empty = np.zeros((0, 1, 2))
+            return (self.footprint.radius, empty, empty, self._bv, self._bn, self._bh, self._bk, self._bbox,
+                    self._bounds_arr)
+        return (0.0, self._av, self._an, self._bv, self._bn, self._bh, self._bk, self._bbox, self._bounds_arr)
+
+
+@njit
+def _sagitta(v, omega, dt, n, R, is_disk):
+    a = abs(omega) * dt / n
+    if a < 1e-12:
+        return 0.0
+    s = 1.0 - math.cos(a / 2)  # sagitta of a unit-radius arc of turn a
+    # rho <= |v| / |omega| + R for every footprint point (or |v|/|omega| for a disk's centre)
+    return (abs(v) * dt / n) * s / a + (0.0 if is_disk else R * s)
+
+
+@njit
+def sweep_substeps(v, omega, dt, R, is_disk, margin):
+    """(sub-steps n, growth delta) of a held control: the fewest sub-steps whose largest
+    sagitta (see the module docstring) is at most ``margin``."""
+    # the sagitta bounds an arc's distance to its chord only for turns up to pi
+    n = max(1, math.ceil(math.sqrt(_sagitta(v, omega, dt, 1, R, is_disk) / margin)),
+            math.ceil(abs(omega) * dt / math.pi))
+    while _sagitta(v, omega, dt, n, R, is_disk) > margin:
+        n += 1
+    return n, _sagitta(v, omega, dt, n, R, is_disk)
+
+
+@njit
+def swept_free(poses, delta, disk_radius, av, an, bv, bn, bh, bk, bbox, bounds):
+    """poses (N, J+1, 3) along each motion; True where the footprint swept along it and grown
+    by ``delta`` is free (a disk of ``disk_radius`` if positive, else the pieces ``av, an``)."""
+    if disk_radius > 0.0:
+        return _free_disk_kernel(poses, disk_radius + delta, bv, bn, bh, bk, bbox, bounds)
+    return _free_polygon_kernel(poses, delta, av, an, bv, bn, bh, bbox, bounds)
 
 
 def collision_checker(world: World, footprint: Any = None) -> CollisionChecker:

@@ -29,7 +29,7 @@ from .checks import check_positive
 from .jit import njit
 from .worlds import World
 
-__all__ = ["grid_axes", "clearance", "ClearanceGrid", "clearance_grid", "free_mask", "connected"]
+__all__ = ["grid_axes", "clearance", "ClearanceGrid", "clearance_grid", "free_mask", "component_labels", "connected"]
 
 
 def grid_axes(world: World, resolution: float) -> tuple[np.ndarray, np.ndarray]:
@@ -145,6 +145,14 @@ def free_mask(world: World, radius: float, resolution: float) -> tuple[np.ndarra
     return g.xs, g.ys, g.values > radius
 
 
+def component_labels(world: World, radius: float, resolution: float = 0.1) -> np.ndarray:
+    """``labels[iy, ix]``: the 4-connected component (from 1; 0 blocked) of each clearance-grid node
+    free for a disk of ``radius`` grown by half a cell, as :func:`connected` uses them (cached)."""
+    grid = clearance_grid(world, resolution)
+    return world.cached(("labels", float(radius), grid.res),
+                        lambda: ndimage.label(grid.values > radius + grid.res / 2)[0])
+
+
 def connected(world: World, radius: float, a_xy: Sequence[float], b_xy: Sequence[float],
               resolution: float = 0.1) -> bool:
     """Conservative test that a disk of ``radius`` can move from ``a_xy`` to ``b_xy``.
@@ -164,8 +172,7 @@ def connected(world: World, radius: float, a_xy: Sequence[float], b_xy: Sequence
     if not math.isfinite(ax + ay + bx + by):
         raise ValueError("a_xy/b_xy: points must be finite")
     grid = clearance_grid(world, resolution)
-    labels = world.cached(("labels", radius, grid.res),
-                          lambda: ndimage.label(grid.values > radius + grid.res / 2)[0])  # 4-connectivity
+    labels = component_labels(world, radius, resolution)
 
     def label(x, y):
         if grid.lower_bound(x, y) <= radius:

@@ -31,7 +31,7 @@ from shapely.geometry import MultiPolygon, Polygon
 
 from .geometry import convex_decomposition, validate_polygon
 
-__all__ = ["World", "WORLDS", "make_world", "validate_polygon", "convex_decomposition"]
+__all__ = ["World", "WORLDS", "make_world", "s_corridor_world", "validate_polygon", "convex_decomposition"]
 
 T = TypeVar("T")
 
@@ -264,6 +264,28 @@ def _random(np_random=None) -> World:
     return World((0.0, 0.0, 10.0, 10.0), obstacles, name="random")
 
 
+def s_corridor_world(seed=None, gap: float = 1.5, n_walls: int = 3) -> World:
+    """A random S-shaped corridor (10 m x 10 m): ``n_walls`` rectangular walls across it,
+    each leaving a ``gap`` m opening on alternate sides (the NHP benchmark's family).
+
+    From ``np.random.default_rng(seed)``: each wall's position (evenly spaced, +-0.3 m) and
+    thickness (0.2-0.5 m), which side the first opening is on, and whether the walls run
+    across x or across y. A robot starting in a corner winds through every opening.
+    Not in ``WORLDS``: a family, not one layout.
+    """
+    rng = np.random.default_rng(seed)
+    first = int(rng.integers(2))
+    walls = []
+    for i in range(n_walls):
+        c = 10.0 * (i + 1) / (n_walls + 1) + rng.uniform(-0.3, 0.3)
+        t = rng.uniform(0.2, 0.5)
+        a, b = (0.0, 10.0 - gap) if (i + first) % 2 == 0 else (gap, 10.0)
+        walls.append(_rect(a, c - t / 2, b, c + t / 2))
+    if rng.random() < 0.5:  # walls across y instead: mirror in the diagonal (reversed to stay CCW)
+        walls = [[(y, x) for x, y in w][::-1] for w in walls]
+    return World((0.0, 0.0, 10.0, 10.0), walls, name="s_corridor")
+
+
 WORLDS: dict[str, Callable[[Any], World]] = {
     "empty": _empty,
     "corridor": _corridor,
@@ -274,6 +296,9 @@ WORLDS: dict[str, Callable[[Any], World]] = {
 }
 
 
+_NAMED: dict[str, World] = {}
+
+
 def make_world(spec: Any, np_random=None) -> World:
     """A :class:`World` from a name in ``WORLDS``, a ``World``, or a ``World.to_dict()`` dict."""
     if isinstance(spec, World):
@@ -281,7 +306,13 @@ def make_world(spec: Any, np_random=None) -> World:
     if isinstance(spec, str):
         if spec not in WORLDS:
             raise ValueError(f"world: unknown world name {spec!r}; known: {sorted(WORLDS)}")
-        return WORLDS[spec](np_random)
+        if spec == "random":
+            return WORLDS[spec](np_random)
+        # a named layout is fixed: one World per process, so every env shares its cached tables
+        # (clearance grid, collision checker, lidar tables, distance rows)
+        if spec not in _NAMED:
+            _NAMED[spec] = WORLDS[spec](np_random)
+        return _NAMED[spec]
     if isinstance(spec, dict):
         try:
             return World.from_dict(spec)

@@ -1,0 +1,130 @@
+"""Benchmark: the native vector envs beside Gymnasium's CartPoleVectorEnv, and PPO's throughput.
+
+Prints, in one run (``python -m benchmarks.bench_vector``):
+
+1. steps/s of each native vector env (``gym.make_vec(..., vectorization_mode=
+   "vector_entry_point")``: PushOrient-v0 with a fixed part and with random parts,
+   NHUnicycle-v0 on the maze) at 1, 64 and 1024 envs beside ``CartPoleVectorEnv`` at the same
+   size, and the ratio (targets at 1024 envs: PushOrient fixed >= 1.0x, random >= 0.1x,
+   NHUnicycle maze >= 0.1x);
+2. the same with ``vectorization_mode="sync"`` (Python loops over single envs) beside
+   CartPole-v1's ``SyncVectorEnv``;
+3. PPO training throughput (timesteps/s of ``model.learn``) with ``--vec native`` against
+   ``subproc``, for both envs, as ``training.train`` builds them.
+
+Random actions, sampled beforehand; resets included (autoreset). Each figure is the best of
+``--repeats`` timings, the one least disturbed by other load on the machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import gymnasium as gym
+import numpy as np
+
+import envs  # noqa: F401
+
+SIZES = (1, 64, 1024)
+#: (label, env id, kwargs, target ratio at 1024 envs)
+ENVS = [
+    ("PushOrient fixed (pentagon)", "PushOrient-v0", {}, 1.0),
+    ("PushOrient random parts", "PushOrient-v0", {"part": "random"}, 0.1),
+    ("NHUnicycle maze", "NHUnicycle-v0", {"world": "maze"}, 0.1),
+]
+
+
+def vector_steps_per_second(env_id: str, num_envs: int, mode: str, kwargs: dict, budget_s: float,
+                            repeats: int) -> float:
+    """Env steps/s (``num_envs`` per call) of ``make_vec`` in ``mode``, best of ``repeats``."""
+    vec = gym.make_vec(env_id, num_envs=num_envs, vectorization_mode=mode, **kwargs)
+    vec.action_space.seed(0)
+    vec.reset(seed=0)
+    actions = [vec.action_space.sample() for _ in range(64)]
+    for a in actions[:4]:  # compile and warm up
+        vec.step(a)
+    best = 0.0
+    for _ in range(repeats):
+        calls, t0 = 0, time.perf_counter()
+        while time.perf_counter() - t0 < budget_s:
+            vec.step(actions[calls % len(actions)])
+            calls += 1
+        best = max(best, calls * num_envs / (time.perf_counter() - t0))
+    vec.close()
+    return best
+
+
+def ppo_steps_per_second(env_id: str, kwargs: dict, vec: str, n_envs: int, timesteps: int) -> float:
+    from stable_baselines3 import PPO
+
+    from training.train import make_vec
+
+    venv = make_vec(env_id, kwargs, n_envs, 0, vec)
+    policy = "MultiInputPolicy" if isinstance(venv.observation_space, gym.spaces.Dict) else "MlpPolicy"
+    model = PPO(policy, venv, n_steps=128, batch_size=256, n_epochs=1, device="cpu", seed=0)
+    model.learn(n_envs * 128)  # warm-up: workers started, kernels compiled
+    t0 = time.perf_counter()
+    model.learn(timesteps, reset_num_timesteps=False)
+    rate = timesteps / (time.perf_counter() - t0)
+    venv.close()
+    return rate
+
+
+def _available(env_id: str) -> bool:
+    spec = gym.spec(env_id)
+    return spec.vector_entry_point is not None
+
+
+def main(argv: list[str] | None = None) -> None:
+    p = argparse.ArgumentParser(prog="python -m benchmarks.bench_vector", description=__doc__.split("\n\n")[0])
+    p.add_argument("--budget", type=float, default=0.5, help="seconds per timing")
+    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--ppo-timesteps", type=int, default=8192)
+    p.add_argument("--ppo-envs", type=int, default=8)
+    p.add_argument("--no-ppo", action="store_true")
+    args = p.parse_args(argv)
+    import torch
+
+    torch.set_num_threads(1)
+
+    rows = [(label, env_id, kw, target) for label, env_id, kw, target in ENVS if _available(env_id)]
+    for mode, title in (("vector_entry_point", "native vector envs vs CartPoleVectorEnv"),
+                        ("sync", 'make_vec(..., vectorization_mode="sync") vs CartPole-v1 sync')):
+        print(f"\n{title} (env steps/s; ratio to CartPole at the same size)")
+        print(f"| env | {' | '.join(f'{n} envs' for n in SIZES)} |")
+        print("|---|" + "---|" * len(SIZES))
+        cart = {n: vector_steps_per_second("CartPole-v1", n, mode, {}, args.budget, args.repeats) for n in SIZES}
+        print("| CartPole-v1 | " + " | ".join(f"{cart[n]:,.0f}" for n in SIZES) + " |")
+        for label, env_id, kw, target in rows:
+            cells = []
+            for n in SIZES:
+                if mode == "sync" and n == 1024:
+                    n_eff = 256  # 1024 single envs in Python loops: the ratio is what matters
+                else:
+                    n_eff = n
+                rate = vector_steps_per_second(env_id, n_eff, mode, kw, args.budget, args.repeats)
+                ref = cart[n] if n_eff == n else vector_steps_per_second("CartPole-v1", n_eff, mode, {}, args.budget,
+                                                                         args.repeats)
+                note = "" if n_eff == n else f" (at {n_eff})"
+                cells.append(f"{rate:,.0f} ({rate / ref:.2f}x){note}")
+            tgt = f" target at 1024: >= {target}x" if mode == "vector_entry_point" else ""
+            print(f"| {label} | " + " | ".join(cells) + f" |{tgt}")
+
+    if args.no_ppo:
+        return
+    print(f"\nPPO training throughput (timesteps/s, {args.ppo_envs} envs, n_steps=128, 1 epoch, CPU)")
+    print("| env | --vec native | --vec subproc | native / subproc |")
+    print("|---|---|---|---|")
+    for label, env_id, kw in (("PushOrient-v0 fixed", "PushOrient-v0", {}),
+                              ("NHUnicycle-v0 maze", "NHUnicycle-v0", {"world": "maze"})):
+        if not _available(env_id):
+            print(f"| {label} | (no native vector env) | | |")
+            continue
+        native = ppo_steps_per_second(env_id, kw, "native", args.ppo_envs, args.ppo_timesteps)
+        sub = ppo_steps_per_second(env_id, kw, "subproc", args.ppo_envs, args.ppo_timesteps)
+        print(f"| {label} | {native:,.0f} | {sub:,.0f} | {native / sub:.2f}x |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,178 @@
+"""Shared base of the native vector envs: autoreset modes, the time limit, per-env option values.
+
+SHARED BASE CLASS for both native vector envs (``envs.vector.nh_unicycle`` and the
+PushOrient one): subclass :class:`ArrayVectorEnv` and implement four hooks on index arrays
+of envs, never loops over envs:
+
+- ``_reset_envs(idx, options)``: start new episodes for envs ``idx`` (``options``: the
+  single env's option keys, each value already one per env in ``idx``, see
+  :meth:`ArrayVectorEnv.per_env`), drawing randomness from ``self.np_random``;
+- ``_step_envs(actions, mask)``: advance the envs where ``mask`` is True by their rows of
+  ``actions``; returns ``(rewards, terminated)`` arrays of ``num_envs`` (read where ``mask``);
+- ``_observe(idx)``: the batched observation of all envs (``idx`` names the envs whose
+  state changed since the last call outside ``_step_envs``, which may refresh its own);
+- ``_infos()``: the info dict of every env, batched as Gymnasium's ``SyncVectorEnv``
+  batches single-env infos (arrays plus ``"_key"`` masks, nested dicts recursively).
+
+The base does the rest as Gymnasium's vector envs do: ``"next_step"`` autoreset (an env
+done at step t returns its reset observation at step t + 1 with reward 0, flags False and
+its action ignored) or ``"same_step"`` (it resets inside step t; ``info["final_obs"]``, an
+object array, and ``info["final_info"]`` hold the last observation and info, masked by
+``"_final_obs"``/``"_final_info"``); truncation after ``max_episode_steps`` steps (None: never).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+
+from ..checks import check_int
+
+__all__ = ["ArrayVectorEnv", "AUTORESET_MODES"]
+
+AUTORESET_MODES = ("next_step", "same_step")
+
+
+class ArrayVectorEnv(VectorEnv):
+    """State in arrays, batched hooks (see the module docstring); autoreset and time limit here."""
+
+    option_keys: tuple[str, ...] = ()
+
+    def __init__(self, num_envs: int, max_episode_steps: int | None, autoreset_mode: Any = "next_step"):
+        self.num_envs = check_int(num_envs, "num_envs", minimum=1)
+        if max_episode_steps is not None:
+            max_episode_steps = check_int(max_episode_steps, "max_episode_steps", minimum=1)
+        self.max_episode_steps = max_episode_steps
+        modes = {"next_step": AutoresetMode.NEXT_STEP, "same_step": AutoresetMode.SAME_STEP}
+        if isinstance(autoreset_mode, AutoresetMode) and autoreset_mode in modes.values():
+            self.autoreset_mode = autoreset_mode
+        elif isinstance(autoreset_mode, str) and autoreset_mode in modes:
+            self.autoreset_mode = modes[autoreset_mode]
+        else:
+            raise ValueError(f"autoreset_mode: must be one of {AUTORESET_MODES} (or the AutoresetMode), "
+                             f"got {autoreset_mode!r}")
+        self.metadata = {**type(self).metadata, "autoreset_mode": self.autoreset_mode}
+        self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
+        self._autoreset = np.zeros(self.num_envs, dtype=bool)
+        self._ready = False
+
+    # ------------------------------------------------------------------ options
+    def per_env(self, value: Any, name: str, single: Any = None) -> list:
+        """``value`` as a list of ``num_envs`` values: one value for every env, or a sequence of
+        ``num_envs`` values. ``single(value) -> bool`` says whether a value is one value (default:
+        not a list, tuple or array of length ``num_envs`` whose items are themselves sequences)."""
+        n = self.num_envs
+        if single is None:
+            arr = np.asarray(value, dtype=object) if isinstance(value, (list, tuple, np.ndarray)) else None
+            one = arr is None or arr.ndim < 2 or len(arr) != n
+        else:
+            one = single(value)
+        if one:
+            return [value] * n
+        if len(value) != n:
+            raise ValueError(f"{name}: expected one value or {n} values (one per env), got {len(value)}")
+        return list(value)
+
+    def _parse_options(self, options: dict | None) -> dict[str, list]:
+        options = {} if options is None else options
+        if not isinstance(options, dict):
+            raise ValueError(f"options: expected a dict, got {type(options).__name__}")
+        unknown = set(options) - set(self.option_keys)
+        if unknown:
+            raise ValueError(f"options: unknown keys {sorted(map(repr, unknown))}; "
+                             f"allowed: {', '.join(map(repr, self.option_keys))}")
+        return {k: self.per_env(v, f"options[{k!r}]", getattr(self, f"_single_{k}", None))
+                for k, v in options.items()}
+
+    # ------------------------------------------------------------------ gym API
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        parsed = self._parse_options(options)
+        idx = np.arange(self.num_envs)
+        self._reset_envs(idx, parsed)
+        self._elapsed[:] = 0
+        self._autoreset[:] = False
+        self._ready = True
+        return self._observe(idx), self._infos()
+
+    def step(self, actions: Any):
+        if not self._ready:
+            raise RuntimeError("step: call reset() before step()")
+        actions = self._check_actions(actions)
+        n = self.num_envs
+        if self.autoreset_mode == AutoresetMode.NEXT_STEP:
+            again = np.flatnonzero(self._autoreset)
+            mask = ~self._autoreset
+            rewards, terminated = self._step_envs(actions, mask)
+            rewards, terminated = np.where(mask, rewards, 0.0), terminated & mask
+            self._elapsed += mask
+            truncated = self._truncated() & mask
+            if again.size:
+                self._reset_envs(again, {})
+                self._elapsed[again] = 0
+            obs, infos = self._observe(again), self._infos()
+        else:
+            mask = np.ones(n, dtype=bool)
+            rewards, terminated = self._step_envs(actions, mask)
+            self._elapsed += 1
+            truncated = self._truncated()
+            done = np.flatnonzero(terminated | truncated)
+            obs, infos = self._observe(np.zeros(0, dtype=np.int64)), self._infos()
+            if done.size:
+                final_obs = np.full(n, None, dtype=object)
+                final_obs[done] = list(_rows(obs, done))
+                final_info = _masked(infos, done, n)
+                self._reset_envs(done, {})
+                self._elapsed[done] = 0
+                obs, infos = self._observe(done), self._infos()
+                infos.update(final_obs=final_obs, _final_obs=_mask(done, n), final_info=final_info,
+                             _final_info=_mask(done, n))
+        self._autoreset = terminated | truncated
+        return obs, np.asarray(rewards, dtype=np.float64), terminated, truncated, infos
+
+    def _truncated(self) -> np.ndarray:
+        if self.max_episode_steps is None:
+            return np.zeros(self.num_envs, dtype=bool)
+        return self._elapsed >= self.max_episode_steps
+
+    def _check_actions(self, actions: Any) -> np.ndarray:
+        """``actions`` as an array in the batched action space, else ``ValueError`` naming it."""
+        try:
+            arr = np.asarray(actions, dtype=self.action_space.dtype)
+            ok = arr.shape == self.action_space.shape and bool(self.action_space.contains(arr))
+        except (TypeError, ValueError, OverflowError):
+            ok = False
+        if not ok:
+            raise ValueError(f"actions: expected an element of {self.action_space}, got {actions!r}")
+        return arr
+
+
+def _mask(idx: np.ndarray, n: int) -> np.ndarray:
+    m = np.zeros(n, dtype=bool)
+    m[idx] = True
+    return m
+
+
+def _rows(obs: Any, idx: np.ndarray):
+    """Each env's observation (a dict observation row by row)."""
+    if isinstance(obs, dict):
+        return [{k: v[i].copy() for k, v in obs.items()} for i in idx]
+    return [obs[i].copy() for i in idx]
+
+
+def _masked(infos: dict, idx: np.ndarray, n: int) -> dict:
+    """The batched infos of envs ``idx`` only (masks true there; values copied)."""
+    out: dict = {}
+    for k, v in infos.items():
+        if k.startswith("_"):
+            continue
+        if isinstance(v, dict):
+            out[k] = _masked(v, idx, n)
+        else:
+            arr = np.zeros_like(v)
+            arr[idx] = v[idx]
+            out[k] = arr
+        out[f"_{k}"] = _mask(idx, n)
+    return out

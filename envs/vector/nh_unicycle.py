@@ -1,0 +1,472 @@
+"""NHUnicycle-v0 as a native vector env: every env's state in arrays, one compiled step for all.
+
+``gym.make_vec("envs:NHUnicycle-v0", num_envs=64, world="maze")`` builds
+:class:`NHUnicycleVectorEnv` (the registration's ``vector_entry_point``).
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import os
+from concurrent.futures import ThreadPoolExecutor
+from typing import Any
+
+import numpy as np
+from gymnasium.vector.utils import batch_space
+
+from ..angles import TWO_PI, wrap_pi_float
+from ..checks import check_int
+from ..collision import check_pose, collision_checker, sweep_substeps, swept_free
+from ..grid import component_labels
+from ..jit import njit
+from ..kinematics import action_velocities, arc_poses
+from ..lidar import lidar_tables
+from ..nh_observations import DictObservation, vector_observation_kernel
+from ..nh_unicycle import NHUnicycleEnv
+from ..potential import DistanceField, distance_fields, field_at_kernel
+from ..worlds import World, make_world
+from .base import ArrayVectorEnv
+
+__all__ = ["NHUnicycleVectorEnv"]
+
+
+
+@njit
+def _wrap_pi(a):
+    """``envs.angles.wrap_pi_float`` compiled (numba has no ``math.fmod``; ``np.fmod`` is the same C call)."""
+    w = math.pi - np.fmod(math.pi - a, TWO_PI)
+    return w - TWO_PI if w > math.pi else (w + TWO_PI if w <= -math.pi else w)
+
+_TERMS = ("progress", "step", "goal", "collision")
+_CONNECT_RES = 0.1
+_FIELD_RES = 0.2
+_MIN_GOAL_DISTANCE = 3.0
+_BLOCK = 128
+
+
+@njit
+def _step_kernel(lo, hi, reward, done, act, mask, continuous, controls, speed, turn_rate, dt, margin, R, is_disk,
+                 weights, tol, pose, goal, phi, last_mode, path, switches, steps, wid, terms, success, collision,
+                 prev, grid, gpar, gn, disk_r, av, an, bv, bn, bh, bk, bbox, bounds,
+                 field, fpar, fn, want_obs, obs, seg, rays, max_range, starts, diag):
+    """One step of envs ``lo:hi`` where ``mask`` (into ``reward``, ``done``); the single env's step,
+    statement for statement. Each env touches only its own rows: threads may split the range."""
+    p0 = np.empty((1, 3))
+    for i in range(lo, hi):
+        if not mask[i]:
+            continue
+        if continuous:
+            a0, a1 = float(act[i, 0]), float(act[i, 1])
+            v, om = a0 * speed, a1 * turn_rate
+            mode = 3 * (int(a0 > 1e-3) - int(a0 < -1e-3) + 1) + (int(a1 > 1e-3) - int(a1 < -1e-3) + 1)
+            prev[i, 0], prev[i, 1] = v / speed, om / turn_rate
+        else:
+            mode = int(act[i, 0])
+            v, om = controls[mode, 0], controls[mode, 1]
+            prev[i, :] = 0.0
+            prev[i, mode] = 1.0
+        if last_mode[i] >= 0 and mode != last_mode[i]:
+            switches[i] += 1
+        last_mode[i] = mode
+        steps[i] += 1
+        terms[i, 0], terms[i, 1], terms[i, 2], terms[i, 3] = 0.0, -weights[1], 0.0, 0.0
+        x, y, th = pose[i, 0], pose[i, 1], pose[i, 2]
+        w = wid[i]
+        # CollisionChecker.motion_free: the clearance-grid proof first, then the sweep
+        fx, fy = (x - gpar[w, 0]) / gpar[w, 2], (y - gpar[w, 1]) / gpar[w, 2]
+        ix, iy = int(fx + 0.5), int(fy + 0.5)
+        lb = -np.inf
+        if not (fx < -0.5 or fy < -0.5 or ix >= gn[w, 0] or iy >= gn[w, 1]):
+            lb = grid[w, iy, ix] - math.hypot(fx - ix, fy - iy) * gpar[w, 2]
+        free = lb > R + abs(v) * dt + 1e-9
+        if not free:
+            n, delta = sweep_substeps(v, om, dt, R, is_disk, margin)
+            p0[0, 0], p0[0, 1], p0[0, 2] = x, y, th
+            free = swept_free(arc_poses(p0, v, om, dt, n), delta, disk_r, av, an, bv[w], bn[w], bh[w], bk[w],
+                              bbox[w], bounds[w])[0]
+        collision[i] = not free
+        if not free:
+            terms[i, 3] = -weights[3]
+        else:
+            p0[0, 0], p0[0, 1], p0[0, 2] = x, y, th
+            end = arc_poses(p0, v, om, dt, 1)
+            x, y, th = end[0, 1, 0], end[0, 1, 1], _wrap_pi(end[0, 1, 2])
+            pose[i, 0], pose[i, 1], pose[i, 2] = x, y, th
+            path[i] += abs(v) * dt
+            f = field_at_kernel(field[i, :fn[i, 0], :fn[i, 1]], fpar[i], x, y)
+            if f < np.inf and phi[i] < np.inf:
+                terms[i, 0] = weights[0] * (phi[i] - f)
+            phi[i] = f
+        dx, dy = goal[i, 0] - x, goal[i, 1] - y
+        ok = free and not dx * dx + dy * dy > tol[0] ** 2
+        if ok and tol[1] >= 0.0:
+            ok = abs(_wrap_pi(goal[i, 2] - th)) <= tol[1]
+        success[i] = ok
+        if ok:
+            terms[i, 2] = weights[2]
+        reward[i] = terms[i, 1] + terms[i, 3] + terms[i, 0] + terms[i, 2]
+        done[i] = ok or not free
+        if want_obs:
+            obs[i] = vector_observation_kernel(x, y, th, seg[w], rays, max_range, starts[w],
+                                               goal[i, 0], goal[i, 1], goal[i, 2], diag[w])
+
+
+@njit
+def _observe_kernel(idx, pose, goal, wid, obs, seg, rays, max_range, starts, diag):
+    for i in idx:
+        w = wid[i]
+        obs[i] = vector_observation_kernel(pose[i, 0], pose[i, 1], pose[i, 2], seg[w], rays, max_range,
+                                           starts[w], goal[i, 0], goal[i, 1], goal[i, 2], diag[w])
+
+
+def _stack(arrays: list[np.ndarray], fill: float) -> np.ndarray:
+    """Arrays of one rank padded with ``fill`` to a common shape and stacked."""
+    shape = np.max([a.shape for a in arrays], axis=0)
+    out = np.full((len(arrays), *shape), fill, dtype=np.result_type(*arrays))
+    for k, a in enumerate(arrays):
+        out[(k, *map(slice, a.shape))] = a
+    return out
+
+
+def _pad_rows(a: np.ndarray, k: int, axis: int) -> np.ndarray:
+    """Repeat the last entry along ``axis`` up to length ``k`` (harmless for the kernels' min/max)."""
+    if a.shape[axis] == 0 or a.shape[axis] >= k:
+        return a
+    last = np.take(a, [-1], axis=axis)
+    return np.concatenate([a, np.repeat(last, k - a.shape[axis], axis=axis)], axis=axis)
+
+
+class NHUnicycleVectorEnv(ArrayVectorEnv):
+    """``num_envs`` copies of ``NHUnicycle-v0`` stepped together (same dynamics, same arguments).
+
+    ## Description
+    The single env (``envs.nh_unicycle.NHUnicycleEnv``, the reference) with the state of
+    every env in arrays: poses, goals, distance fields, episode counters. A step is one
+    compiled loop over the envs (``envs.jit``) calling the single env's own kernels: the
+    clearance-grid proof and the sweep of ``envs.collision`` (``sweep_substeps``,
+    ``swept_free``), the exact arc of ``envs.kinematics``, the field look-up of
+    ``envs.potential`` and the observation kernel of ``envs.nh_observations``. From the
+    same world, start, goal and actions it returns the single env's observations, rewards,
+    flags and infos exactly (``tests/test_vector_nh_unicycle.py``).
+
+    ## Spaces, rewards, episode end, info
+    The single env's, batched (``batch_space``; ``info`` as ``SyncVectorEnv`` batches it, with
+    ``"_key"`` masks). The time limit is the vector env's own ``max_episode_steps`` (``make_vec``
+    passes the registration's 500). ``autoreset_mode``: ``"next_step"`` (default) or
+    ``"same_step"`` (``envs.vector.base``), in ``metadata["autoreset_mode"]``.
+
+    ## Resets
+    ``reset(seed=..., options=...)`` takes the single env's keys ``"start"``, ``"goal"``
+    and ``"world"``; each value is one value for every env or a sequence of ``num_envs``
+    values (``{"start": (N, 3) array}``, ``{"world": ["maze", "forest", ...]}``). Starts and
+    goals are drawn as the single env draws them (uniform over free poses with room for the
+    circumscribed disk, goal >= 3 m away in the same conservative component), in batches of
+    candidates tested together. A reset costs microseconds, not a Dijkstra run: a goal's
+    field is a minimum over the cached grid distances from its cell's corners
+    (``envs.potential.distance_fields``, the same function the single env uses).
+
+    ## Random worlds
+    ``world="random"`` draws, at every ``reset(seed=...)`` (and the first reset), a pool of
+    ``world_pool`` random worlds (default 16) from ``np_random``; each episode then runs in a
+    pool world drawn uniformly from ``np_random``. A new random world costs about 10 ms plus
+    its cached tables, so drawing one per episode would dominate the step; the pool keeps a
+    reset cheap at the price of the distribution: episodes see ``world_pool`` worlds per seed
+    instead of a new one each (raise ``world_pool`` for more variety; each pool world keeps
+    up to ~54 MB of field rows on a 10 m x 10 m world).
+
+    ## Rendering
+    ``render_mode="rgb_array"``: ``render()`` returns a tuple of ``num_envs`` frames (the
+    single env's picture of each env, without the trail); ``"human"`` is not offered.
+
+    ## Arguments
+    ``num_envs``, ``max_episode_steps`` (None: no limit), ``autoreset_mode``, ``world_pool``,
+    and every argument of ``NHUnicycleEnv`` with its default.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    option_keys = ("start", "goal", "world")
+
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 500, autoreset_mode: Any = "next_step",
+                 world_pool: int = 16, render_mode: str | None = None, **env_kwargs):
+        super().__init__(num_envs, max_episode_steps, autoreset_mode)
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
+        self.render_mode = render_mode
+        # the single env checks every argument and holds the derived constants
+        self.env = NHUnicycleEnv(**env_kwargs)
+        e = self.env
+        self.world_pool = check_int(world_pool, "world_pool", minimum=1)
+        self.single_observation_space, self.single_action_space = e.observation_space, e.action_space
+        self.observation_space = batch_space(e.observation_space, self.num_envs)
+        self.action_space = batch_space(e.action_space, self.num_envs)
+        self.continuous = e.action_type == "continuous"
+        self._dict_obs = e.obs_type == "dict"
+        self._controls = np.array([action_velocities(a, e.speed, e.turn_rate) for a in range(4)])
+        self._weights = np.array([e.progress_reward, e.step_cost, e.goal_bonus, e.collision_penalty])
+        self._tol = np.array([e.goal_tolerance[0], -1.0 if e.goal_tolerance[1] is None else e.goal_tolerance[1]])
+        checker = collision_checker(e.world, e.footprint)
+        self._margin, self._R = checker.margin, checker.R
+        self._field_radius = max(0.0, e.footprint.inscribed_radius - _FIELD_RES * math.sqrt(2) - 1e-9)
+        self._env_kwargs, self._renderer, self._reseeded = dict(env_kwargs), None, True
+        # one thread per core for blocks of at least _BLOCK envs (a thread start costs ~50 us)
+        self._threads = max(1, min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+                                   else (os.cpu_count() or 1), self.num_envs // _BLOCK))
+        self._pool_exec: ThreadPoolExecutor | None = None
+        self._slots: list[World] = []
+        self._pool: list[int] = []
+        n = self.num_envs
+        self._random = np.full(n, isinstance(env_kwargs.get("world"), str) and env_kwargs["world"] == "random")
+        self._wid = np.zeros(n, dtype=np.int64)
+        if not self._random[0]:
+            self._wid[:] = self._slot(e.world)
+        self._pose, self._goal, self._start = np.zeros((n, 3)), np.zeros((n, 3)), np.zeros((n, 3))
+        self._phi, self._path = np.zeros(n), np.zeros(n)
+        self._last_mode = np.full(n, -1, dtype=np.int64)
+        self._switches, self._steps = np.zeros(n, dtype=np.int64), np.zeros(n, dtype=np.int64)
+        self._terms = np.zeros((n, 4))
+        self._success, self._collision = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
+        self._prev = np.zeros((n, 2 if self.continuous else 4), dtype=np.float32)
+        self._field = np.zeros((n, 1, 1))
+        self._fpar, self._fn = np.zeros((n, 7)), np.ones((n, 2), dtype=np.int64)
+        self._obs = np.zeros((n, e.n_rays + 5), dtype=np.float32)
+        # the single env's defaults for the arguments it keeps only inside its observation
+        sig = {k: p.default for k, p in inspect.signature(NHUnicycleEnv).parameters.items()}
+        self._obs_dict = DictObservation(e.n_rays, e.max_range, env_kwargs.get("grid_size", sig["grid_size"]),
+                                         env_kwargs.get("grid_resolution", sig["grid_resolution"]), e.action_type) \
+            if self._dict_obs else None
+
+    # ------------------------------------------------------------------ worlds
+    def _slot(self, world: World) -> int:
+        """The index of ``world`` among the worlds the arrays hold (added, arrays rebuilt, if new).
+        A named world is one shared object (``envs.worlds.make_world``), so it takes one slot."""
+        for k, w in enumerate(self._slots):
+            if w is world:
+                return k
+        self._slots.append(world)
+        self._build_tables()
+        return len(self._slots) - 1
+
+    def _build_tables(self) -> None:
+        e = self.env
+        cks = [collision_checker(w, e.footprint) for w in self._slots]
+        tabs = [c.kernel_tables() for c in cks]
+        self._disk_r, self._av, self._an = tabs[0][:3]
+        kb = max(t[3].shape[1] for t in tabs)
+        culled = np.array([np.inf, np.inf, -np.inf, -np.inf])  # a padded piece: its box meets nothing
+        self._bv = _stack([_pad_rows(t[3], kb, 1) for t in tabs], 0.0)
+        self._bn = _stack([_pad_rows(t[4], kb, 1) for t in tabs], 0.0)
+        self._bh = _stack([_pad_rows(t[5], kb, 1) for t in tabs], 0.0)
+        self._bk = _stack([t[6] for t in tabs], 0).astype(np.int64)
+        pmax = max(len(t[7]) for t in tabs)
+        self._bbox = np.stack([np.concatenate([t[7], np.tile(culled, (pmax - len(t[7]), 1))]) for t in tabs])
+        self._bounds = np.stack([t[8] for t in tabs])
+        self._grid = _stack([c.grid.values for c in cks], -np.inf)
+        self._gpar = np.array([[c.grid.x0, c.grid.y0, c.grid.res] for c in cks])
+        self._gn = np.array([[c.grid.nx, c.grid.ny] for c in cks], dtype=np.int64)
+        lt = [lidar_tables(w, e.n_rays) for w in self._slots]
+        self._seg = _stack([t[0] for t in lt], 0.0)
+        smax = max(len(t[2]) for t in lt)
+        self._starts = np.stack([_pad_rows(t[2], smax, 0) for t in lt])  # empty rings past the last
+        self._rays = lt[0][1]
+        self._diag = np.array([math.hypot(w.width, w.height) for w in self._slots])
+
+    def env_world(self, i: int) -> World:
+        """The world env ``i`` runs in this episode."""
+        return self._slots[self._wid[i]]
+
+    def _single_world(self, value: Any) -> bool:
+        return isinstance(value, (str, dict, World))
+
+    # ------------------------------------------------------------------ resets
+    def _reset_envs(self, idx: np.ndarray, options: dict[str, list]) -> None:
+        e = self.env
+        if "world" in options:
+            for i, spec in zip(idx, options["world"]):
+                self._random[i] = isinstance(spec, str) and spec == "random"
+                if not self._random[i]:
+                    self._wid[i] = self._slot(make_world(spec, self.np_random))
+        rnd = idx[self._random[idx]]
+        if rnd.size:
+            if not self._pool or self._reseeded:
+                self._pool = [self._slot(make_world("random", self.np_random)) for _ in range(self.world_pool)]
+            self._wid[rnd] = np.asarray(self._pool)[self.np_random.integers(len(self._pool), size=len(rnd))]
+        self._reseeded = False
+        need_head = e.goal_tolerance[1] is not None
+        starts = options.get("start", [None] * len(idx))
+        goals = options.get("goal", [None] * len(idx))
+        for w in np.unique(self._wid[idx]):
+            sel = np.flatnonzero(self._wid[idx] == w)
+            world = self._slots[w]
+            checker = collision_checker(world, e.footprint)
+            s = [None if starts[k] is None else check_pose(starts[k], "options['start']", checker, True) for k in sel]
+            g = [None if goals[k] is None else check_pose(goals[k], "options['goal']", checker, need_head) for k in sel]
+            S, G = self._draw_pairs(world, checker, s, g)
+            rows = idx[sel]
+            self._pose[rows], self._goal[rows], self._start[rows] = S, G, S
+            f = distance_fields(world, G[:, :2], self._field_radius, _FIELD_RES)
+            ny, nx = f.shape[1:]
+            if self._field.shape[1] < ny or self._field.shape[2] < nx:
+                grown = np.full((self.num_envs, max(ny, self._field.shape[1]), max(nx, self._field.shape[2])), np.inf)
+                grown[:, :self._field.shape[1], :self._field.shape[2]] = self._field
+                self._field = grown
+            self._field[rows, :ny, :nx] = f
+            self._fn[rows] = (ny, nx)
+            self._fpar[rows] = (*world.bounds[:2], _FIELD_RES, *world.bounds)
+            self._phi[rows] = [field_at_kernel(f[k], self._fpar[r], S[k, 0], S[k, 1]) for k, r in enumerate(rows)]
+        self._last_mode[idx] = -1
+        self._path[idx] = 0.0
+        self._switches[idx] = self._steps[idx] = 0
+        self._terms[idx] = 0.0
+        self._collision[idx] = False
+        self._prev[idx] = 0.0
+        d2 = np.sum((self._goal[idx, :2] - self._pose[idx, :2]) ** 2, axis=1)
+        ok = ~(d2 > e.goal_tolerance[0] ** 2)
+        if need_head:
+            ok &= np.abs([wrap_pi_float(a) for a in (self._goal[idx, 2] - self._pose[idx, 2]).tolist()]) \
+                <= e.goal_tolerance[1]
+        self._success[idx] = ok
+
+    def _draw_pairs(self, world: World, checker, starts: list, goals: list) -> tuple[np.ndarray, np.ndarray]:
+        """Start and goal poses (M, 3): the given ones, the others drawn as the single env draws them."""
+        m = len(starts)
+        S = np.array([np.zeros(3) if s is None else s for s in starts])
+        G = np.array([np.zeros(3) if g is None else g for g in goals])
+        have_s = np.array([s is not None for s in starts])
+        have_g = np.array([g is not None for g in goals])
+        R = self._R
+        labels = component_labels(world, R, _CONNECT_RES)
+        grid = checker.grid
+
+        def label(p):
+            fx, fy = (p[..., 0] - grid.x0) / grid.res, (p[..., 1] - grid.y0) / grid.res
+            ix = np.clip((fx + 0.5).astype(np.int64), 0, grid.nx - 1)
+            iy = np.clip((fy + 0.5).astype(np.int64), 0, grid.ny - 1)
+            lb = grid.values[iy, ix] - np.hypot(fx - ix, fy - iy) * grid.res
+            return np.where((fx >= -0.5) & (fy >= -0.5) & (lb > R), labels[iy, ix], 0), lb
+
+        drawn = np.zeros(m, dtype=bool)  # starts drawn here (redrawn when no partner turns up)
+        tries = np.zeros(m, dtype=np.int64)
+        need = R + _CONNECT_RES / 2
+        xmin, ymin, xmax, ymax = world.bounds
+        lo, hi = (xmin, ymin, -math.pi), (xmax, ymax, math.pi)
+        for _ in range(200):
+            todo = np.flatnonzero(~(have_s & have_g))
+            if todo.size == 0:
+                return S, G
+            k = 32
+            cand = self.np_random.uniform(lo, hi, size=(todo.size, k, 3))
+            lab, lb = label(cand)
+            good = (lb > need) & checker.poses_free(cand.reshape(-1, 3)).reshape(todo.size, k)
+            first = np.argmax(good, axis=1)
+            # an env missing both draws its start first, as the single env does, and its goal
+            # from the candidates after the start's (independent draws: the same law, one
+            # round of batched work fewer)
+            new = ~have_s[todo] & ~have_g[todo] & good.any(axis=1)
+            fresh = todo[new]
+            S[fresh], have_s[fresh], drawn[fresh], tries[fresh] = cand[new, first[new]], True, True, -1
+            # the partner of a fixed pose: open, 3 m away, in the fixed pose's component
+            part = np.flatnonzero(have_s[todo] != have_g[todo])
+            if part.size:
+                rows = todo[part]
+                fixed = np.where(have_s[rows, None], S[rows], G[rows])
+                flab, _ = label(fixed)
+                c = cand[part]
+                ok = good[part] & (lab[part] == flab[:, None]) & (flab[:, None] > 0) & (
+                    np.hypot(c[..., 0] - fixed[:, None, 0], c[..., 1] - fixed[:, None, 1]) >= _MIN_GOAL_DISTANCE)
+                ok &= ~new[part, None] | (np.arange(k) > first[part, None])
+                hit = ok.any(axis=1)
+                p = c[np.arange(len(part)), np.argmax(ok, axis=1)]
+                for have, arr, sel in ((have_g, G, have_s[rows] & hit), (have_s, S, have_g[rows] & hit)):
+                    arr[rows[sel]] = p[sel]
+                    have[rows[sel]] = True
+                tries[rows] += 1
+                stuck = rows[~hit & drawn[rows] & (tries[rows] >= 3)]  # the single env's 100 partner tries
+                have_s[stuck] = drawn[stuck] = False
+        raise ValueError(f"world: found no connected start and goal {_MIN_GOAL_DISTANCE} m apart "
+                         f"for this footprint in {world!r}")
+
+    # ------------------------------------------------------------------ stepping
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        """Reset every env (see Resets); a seed also redraws the random-world pool."""
+        self._reseeded = self._reseeded or seed is not None
+        return super().reset(seed=seed, options=options)
+
+    def _step_envs(self, actions: np.ndarray, mask: np.ndarray):
+        e = self.env
+        n = self.num_envs
+        act = np.ascontiguousarray(actions.reshape(n, -1))
+        reward, done = np.zeros(n), np.zeros(n, dtype=bool)
+        args = (reward, done, act, mask, self.continuous, self._controls, e.speed, e.turn_rate, e.dt, self._margin, self._R,
+            e.footprint.is_disk, self._weights, self._tol, self._pose, self._goal, self._phi, self._last_mode,
+            self._path, self._switches, self._steps, self._wid, self._terms, self._success, self._collision,
+            self._prev, self._grid, self._gpar, self._gn, self._disk_r, self._av, self._an, self._bv, self._bn,
+            self._bh, self._bk, self._bbox, self._bounds, self._field, self._fpar, self._fn, not self._dict_obs,
+            self._obs, self._seg, self._rays, e.max_range, self._starts, self._diag)
+        # the kernel releases the GIL: contiguous blocks of envs step on the machine's cores
+        cuts = np.linspace(0, n, self._threads + 1).astype(int)
+        if self._threads == 1:
+            _step_kernel(0, n, *args)
+        else:
+            if self._pool_exec is None:
+                self._pool_exec = ThreadPoolExecutor(self._threads - 1, thread_name_prefix="nh-vector")
+            jobs = [self._pool_exec.submit(_step_kernel, a, b, *args) for a, b in zip(cuts[1:-1], cuts[2:])]
+            _step_kernel(cuts[0], cuts[1], *args)
+            for j in jobs:
+                j.result()
+        return reward, done
+
+    def _observe(self, idx: np.ndarray):
+        e = self.env
+        if not self._dict_obs:
+            if len(idx):
+                _observe_kernel(np.asarray(idx, dtype=np.int64), self._pose, self._goal, self._wid, self._obs,
+                                self._seg, self._rays, e.max_range, self._starts, self._diag)
+            return self._obs.copy()
+        # the dict layout: envs.nh_observations' batch, one call per world
+        out = {k: np.zeros(sp.shape, sp.dtype) for k, sp in self.observation_space.spaces.items()}
+        for w in np.unique(self._wid):
+            rows = np.flatnonzero(self._wid == w)
+            fields = [DistanceField(self._field[i, :self._fn[i, 0], :self._fn[i, 1]], _FIELD_RES,
+                                    tuple(self._fpar[i, :2]), tuple(self._goal[i, :2]), self._field_radius,
+                                    tuple(self._fpar[i, 3:])) for i in rows]
+            batch = self._obs_dict.batch(self._slots[w], self._pose[rows], self._goal[rows], self._start[rows],
+                                         self._prev[rows], fields)
+            for k, v in batch.items():
+                out[k][rows] = v
+        return out
+
+    def _infos(self) -> dict:
+        ones = np.ones(self.num_envs, dtype=bool)
+        info = {"pose": self._pose.copy(), "goal": self._goal.copy(), "is_success": self._success.copy(),
+                "collision": self._collision.copy(), "path_length": self._path.copy(),
+                "switches": self._switches.copy(), "elapsed": self._steps * self.env.dt,
+                "reward_terms": {}}
+        for k, name in enumerate(_TERMS):
+            info["reward_terms"][name] = self._terms[:, k].copy()
+            info["reward_terms"][f"_{name}"] = ones
+        for key in list(info):
+            info[f"_{key}"] = ones
+        return info
+
+    # ------------------------------------------------------------------ rendering
+    def render(self):
+        """A tuple of ``num_envs`` RGB frames (H, W, 3) uint8, or None without ``render_mode``."""
+        if self.render_mode is None:
+            return None
+        if self._renderer is None:
+            self._renderer = NHUnicycleEnv(**self._env_kwargs, render_mode="rgb_array")
+        r = self._renderer
+        frames = []
+        for i in range(self.num_envs):
+            r.world, r.pose, r.goal = self._slots[self._wid[i]], self._pose[i].copy(), self._goal[i].copy()
+            frames.append(r.render())
+        return tuple(frames)
+
+    def close_extras(self, **kwargs) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        if self._pool_exec is not None:
+            self._pool_exec.shutdown()
+            self._pool_exec = None

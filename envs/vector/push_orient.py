@@ -1,0 +1,349 @@
+"""PushOrient-v0 as a native vector env: every env's part, orientation and belief in arrays.
+
+``gym.make_vec("PushOrient-v0", num_envs=1024)`` builds :class:`PushOrientVectorEnv` (the
+registration's ``vector_entry_point``) with every kwarg of ``envs.push_orient.PushOrientEnv``.
+One ``step`` is one compiled pass over all envs (``envs.vector.push_orient_kernels``), the
+single env's arithmetic operation for operation, so from the same part, start orientation
+and actions the observations, rewards, flags and infos equal the single env's.
+
+## Random parts: a pool
+
+Building a random part's model (radius function, push function, Goldberg's plan, in discrete
+mode the grid optimum) costs about 1 ms, far more than a push. So ``part="random"`` keeps a
+*pool* of ``part_pool_size`` models drawn from ``np_random`` as the single env draws them
+(``envs.orienting_task.draw_part_model``: discrete parts redrawn until solvable); each reset
+picks a pool entry uniformly, and for every ``part_reuse`` episode starts (on average) the
+oldest entry is replaced by a fresh draw. Effect on the distribution: each episode's part
+still has exactly the single env's distribution (every pool entry is an independent draw
+from it), but parts are reused, about ``part_reuse`` episodes each, so episodes are not
+independent of each other; ``part_reuse=1`` draws a fresh part for every episode (exact
+i.i.d., at the single env's cost). A seeded ``reset(seed=s)`` redraws the whole pool, so
+seeding stays deterministic.
+
+## Differences from ``SyncVectorEnv`` over single envs
+
+- ``info["belief"]`` is a float array ``(num_envs, K)``: each env's sorted possible
+  orientations, NaN-padded; a row of NaNs is the whole circle (the single env's ``None``).
+  (A tuple per env, as Gymnasium batches them, would cost more than the step.)
+- ``info["alpha"]`` is NaN (and ``info["_alpha"]`` False) where no push has been made yet.
+- Same-step autoreset: ``info["final_obs"]`` is an object array as Gymnasium's.
+- ``physics="pymunk"`` is single-env only (``ValueError``); ``render_mode="rgb_array"``
+  returns a tuple of one frame per env (``"human"`` is refused).
+
+## Arguments
+
+``num_envs``, ``max_episode_steps`` (20 as registered; ``make_vec`` passes it),
+``autoreset_mode`` (``"next_step"`` or ``"same_step"``), the single env's kwargs, and for
+random parts ``part_pool_size`` (default ``min(256, 8 * num_envs)``) and ``part_reuse``
+(default 64). ``reset(options=...)`` takes the single env's keys (``"orientation"``,
+``"part"``, ``"com"``), each one value for every env or a sequence of ``num_envs`` values.
+
+>>> import gymnasium as gym, numpy as np, envs
+>>> vec = gym.make_vec("PushOrient-v0", num_envs=4, part="rectangle", action_type="discrete")
+>>> obs, info = vec.reset(seed=0, options={"orientation": [0.0, 0.5, 1.0, 1.5]})
+>>> obs.shape, bool(np.isnan(info["belief"]).all())
+((4, 144), True)
+>>> obs, rew, term, trunc, info = vec.step(np.zeros(4, dtype=np.int64))
+>>> rew.tolist(), term.tolist(), np.isfinite(info["belief"]).sum(axis=1).tolist()
+([-1.0, -1.0, -1.0, -1.0], [False, False, False, False], [4, 4, 4, 4])
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+import numbers
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector.utils import batch_space
+
+from ..angles import TWO_PI, wrap_2pi
+from ..belief import Belief
+from ..checks import check_int
+from ..orienting_task import PartModel, draw_part_model, grid_optimum, is_random_part, resolve_part
+from ..push_orient import PushOrientEnv
+from .base import ArrayVectorEnv
+from .push_orient_kernels import candidate_rows, observe_rows, push_all
+
+__all__ = ["PushOrientVectorEnv"]
+
+_SINGLE_KWARGS = tuple(k for k in inspect.signature(PushOrientEnv).parameters)
+
+
+class _PartTables:
+    """Part models in rows of padded arrays, as the kernels read them; rows are reused once
+    no env and no pool entry refers to them."""
+
+    def __init__(self, n_bins: int, capacity: int = 8):
+        self.models: list[PartModel | None] = [None] * capacity
+        self.n_bins = n_bins
+        self._alloc(capacity, 8, 4)
+
+    def _alloc(self, cap: int, width: int, n_width: int) -> None:
+        old = getattr(self, "Ms", None)
+        fields = dict(uf=(cap, width + 1, np.float64), Ms=(cap, None, np.int64), cs=(cap, None, np.int64),
+                      stable=(cap, width, np.float64), us=(cap, n_width + 1, np.float64),
+                      ns=(cap, None, np.int64), svs=(cap, n_width, np.float64), periods=(cap, None, np.float64),
+                      separated=(cap, None, np.bool_), pot=(cap, self.n_bins, np.float32),
+                      optimal=(cap, None, np.int64), goldberg=(cap, None, np.int64))
+        for name, (rows, cols, dtype) in fields.items():
+            arr = np.zeros((rows,) if cols is None else (rows, cols), dtype=dtype)
+            if old is not None:
+                prev = getattr(self, name)
+                arr[tuple(slice(0, s) for s in prev.shape)] = prev
+            setattr(self, name, arr)
+        self.width, self.n_width = width, n_width
+
+    def write(self, row: int, model: PartModel) -> None:
+        F = model.transfer
+        M, n = len(F.stable_angles), F.n_per_period
+        cap = len(self.models)
+        if row >= cap or M > self.width or n > self.n_width:
+            new_cap = max(cap, row + 1) if row < cap else max(2 * cap, row + 1)
+            self._alloc(new_cap, max(self.width, M), max(self.n_width, n))
+            self.models += [None] * (new_cap - cap)
+        self.models[row] = model
+        # TransferFunction.step_index's full turn: the unstable points closed by the first + 2*pi
+        self.uf[row, : M + 1] = [float(x) for x in F.unstable] + [float(F.unstable[0]) + TWO_PI]
+        self.cs[row] = 1 if F.stable[0] < F.unstable[0] else 0
+        self.Ms[row], self.ns[row] = M, n
+        self.stable[row, :M] = F.stable_angles
+        self.us[row, : n + 1] = F.step_starts
+        self.svs[row, :n] = F.step_values
+        self.periods[row], self.separated[row] = F.period, F.classes_separated
+        self.pot[row] = model.potential_obs
+        self.optimal[row], self.goldberg[row] = model.optimal_pushes, model.goldberg_pushes
+
+    def free_rows(self, used: np.ndarray, k: int) -> list[int]:
+        """``k`` rows that ``used`` (row indices still referred to) does not name."""
+        taken = np.zeros(len(self.models) + k, dtype=bool)
+        taken[used] = True
+        return [int(r) for r in np.flatnonzero(~taken)[:k]]
+
+
+class PushOrientVectorEnv(ArrayVectorEnv):
+    """``num_envs`` PushOrient-v0 envs stepped together (see the module docstring)."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
+    option_keys = ("orientation", "part", "com")
+
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 20, autoreset_mode: Any = "next_step",
+                 part_pool_size: int | None = None, part_reuse: int = 64, **kwargs):
+        super().__init__(num_envs, max_episode_steps, autoreset_mode)
+        unknown = [k for k in kwargs if k not in _SINGLE_KWARGS]
+        if unknown:
+            raise TypeError(f"PushOrientVectorEnv got unexpected keyword arguments {sorted(unknown)}")
+        if kwargs.get("physics", "analytic") == "pymunk":
+            raise ValueError("physics: 'pymunk' is single-env only; use gym.make_vec(..., vectorization_mode='sync')")
+        if kwargs.get("render_mode") not in (None, "rgb_array"):
+            raise ValueError(f"render_mode must be None or 'rgb_array' for the vector env, got "
+                             f"{kwargs['render_mode']!r}")
+        # the single env validates every kwarg and builds a fixed part's model: one home for both
+        self._ref = PushOrientEnv(**kwargs)
+        ref = self._ref
+        self.render_mode = ref.render_mode
+        self._part_spec = kwargs.get("part", "pentagon")
+        self._obs_type = getattr(ref, "obs_type", "belief")
+        self.single_observation_space = ref.observation_space
+        self.single_action_space = ref.action_space
+        self.observation_space = batch_space(ref.observation_space, self.num_envs)
+        self.action_space = batch_space(ref.action_space, self.num_envs)
+        self._discrete = ref.action_type == "discrete"
+
+        n = self.num_envs
+        self._tables = _PartTables(ref.n_bins, capacity=2 + n)
+        self._random = is_random_part(self._part_spec)
+        if self._random:
+            self.part_pool_size = check_int(min(256, 8 * n) if part_pool_size is None else part_pool_size,
+                                            "part_pool_size", minimum=1)
+            self.part_reuse = check_int(part_reuse, "part_reuse", minimum=1)
+            self._pool = np.zeros(0, dtype=np.int64)
+        else:
+            self._tables.write(0, ref.model)
+            self._pool = np.zeros(1, dtype=np.int64)
+        self._next_refresh, self._credit, self._pool_stale = 0, 0.0, self._random
+        self._rows = np.zeros(n, dtype=np.int64)
+        self._theta = np.zeros(n)
+        self._alpha = np.zeros(n)
+        self._full = np.ones(n, dtype=bool)
+        self._bel = np.zeros((n, self._tables.width), dtype=bool)
+        self._pushes = np.zeros(n, dtype=np.int64)
+        self._term = np.zeros(n, dtype=bool)
+        self._obs = np.zeros((n, *ref.observation_space.shape), dtype=np.float32)
+        self._belief = np.full((n, self._tables.width), np.nan)  # info["belief"], kept up to date
+
+    # ------------------------------------------------------------------ parts
+    def _build(self, vertices, com) -> PartModel:
+        optimum = grid_optimum(self._ref.n_angles) if self._discrete else None  # a closure: not kept (pickling)
+        return PartModel.build(vertices, com, self._ref.mode, self._ref.n_bins, optimum)
+
+    def _draw(self) -> PartModel:
+        return draw_part_model(self.np_random, lambda v: self._build(*resolve_part(v)))
+
+    def _store(self, models: list[PartModel], released: np.ndarray) -> np.ndarray:
+        """Rows holding ``models``, in rows that neither the pool nor the envs still in their
+        episodes (all but ``released``) use."""
+        keep = np.ones(self.num_envs, dtype=bool)
+        keep[released] = False
+        rows = self._tables.free_rows(np.concatenate([self._pool, self._rows[keep]]), len(models))
+        for r, m in zip(rows, models):
+            self._tables.write(r, m)
+        grow = self._tables.width - self._bel.shape[1]
+        if grow > 0:
+            self._bel = np.pad(self._bel, ((0, 0), (0, grow)))
+            self._belief = np.pad(self._belief, ((0, 0), (0, grow)), constant_values=np.nan)
+        return np.asarray(rows, dtype=np.int64)
+
+    def _refill_pool(self, released: np.ndarray) -> None:
+        self._pool = np.zeros(0, dtype=np.int64)
+        self._pool = self._store([self._draw() for _ in range(self.part_pool_size)], released)
+        self._next_refresh, self._credit, self._pool_stale = 0, 0.0, False
+
+    def _refresh_pool(self, started: int) -> None:
+        """One fresh draw per ``part_reuse`` episode starts, replacing the oldest entry (its
+        row lives on while envs play it)."""
+        self._credit += started / self.part_reuse
+        while self._credit >= 1.0:
+            self._credit -= 1.0
+            slot = self._next_refresh
+            row = self._tables.free_rows(np.concatenate([self._pool, self._rows]), 1)[0]
+            self._tables.write(row, self._draw())
+            self._pool[slot] = row
+            self._next_refresh = (slot + 1) % len(self._pool)
+
+    # ------------------------------------------------------------------ options
+    @staticmethod
+    def _single_orientation(value) -> bool:
+        return np.ndim(value) == 0
+
+    @staticmethod
+    def _single_com(value) -> bool:
+        return value is None or np.ndim(value) == 1
+
+    @staticmethod
+    def _single_part(value) -> bool:
+        if isinstance(value, str):
+            return True
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):  # ragged: a sequence of specs
+            return False
+        return arr.ndim == 2
+
+    def _orientations(self, values: list) -> np.ndarray:
+        for theta in values:
+            if isinstance(theta, (bool, np.bool_)) or not isinstance(theta, (numbers.Real, np.floating, np.integer)) \
+                    or not math.isfinite(float(theta)):
+                raise ValueError(f"options['orientation'] must be finite angles in radians, got {theta!r}")
+        return wrap_2pi(np.asarray(values, dtype=float))
+
+    def _option_models(self, parts: list, coms: list) -> list[PartModel]:
+        cache: dict = {}
+        out = []
+        for spec, com in zip(parts, coms):
+            key = (spec if isinstance(spec, str) else id(spec), None if com is None else id(com))
+            if is_random_part(spec):
+                if com is not None:
+                    raise ValueError(f"options['com'] cannot be given for a random part, got {com!r}")
+                out.append(self._draw())
+                continue
+            if key not in cache:
+                cache[key] = self._build(*resolve_part(spec, com, name="options['part']"))
+            out.append(cache[key])
+        return out
+
+    # ------------------------------------------------------------------ hooks
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        if seed is not None and self._random:
+            self._pool_stale = True  # reset(seed=s) draws the same pool every time
+        return super().reset(seed=seed, options=options)
+
+    def _reset_envs(self, idx: np.ndarray, options: dict[str, list]) -> None:
+        k = len(idx)
+        if "part" in options or "com" in options:
+            parts = [options["part"][i] for i in idx] if "part" in options else [self._part_spec] * k
+            coms = [options["com"][i] for i in idx] if "com" in options else [None] * k
+            if self._random and self._pool_stale:
+                self._refill_pool(idx)
+            self._rows[idx] = self._store(self._option_models(parts, coms), idx)
+        elif self._random:
+            if self._pool_stale:
+                self._refill_pool(idx)
+            self._rows[idx] = self._pool[self.np_random.integers(0, len(self._pool), size=k)]
+            self._refresh_pool(k)
+        else:
+            self._rows[idx] = 0
+        if "orientation" in options:
+            self._theta[idx] = self._orientations([options["orientation"][i] for i in idx])
+        else:
+            self._theta[idx] = self.np_random.uniform(0.0, TWO_PI, size=k)
+        self._full[idx] = True
+        self._bel[idx] = False
+        self._belief[idx] = np.nan
+        self._alpha[idx] = 0.0
+        self._pushes[idx] = 0
+        self._term[idx] = False
+
+    def _step_envs(self, actions: np.ndarray, mask: np.ndarray):
+        if self._discrete:
+            alpha = TWO_PI * actions.astype(np.int64) / self._ref.n_angles
+        else:
+            alpha = math.pi * actions.reshape(self.num_envs).astype(np.float64)
+        t = self._tables
+        candidates = self._obs_type == "candidates"
+        # the belief observation's mask is written in the same pass (its potential half stays)
+        push_all(alpha, mask, self._rows, self._theta, self._alpha, self._full, self._bel, self._pushes, self._term,
+                 self._belief, self._obs.reshape(self.num_envs, -1), not candidates,
+                 t.uf, t.Ms, t.cs, t.stable, t.us, t.ns, t.svs, t.periods, t.separated)
+        if candidates:
+            self._write_obs(np.flatnonzero(mask))
+        return np.full(self.num_envs, -1.0), self._term.copy()
+
+    def _write_obs(self, idx: np.ndarray) -> None:
+        t = self._tables
+        if self._obs_type == "candidates":
+            candidate_rows(idx, self._rows, self._alpha, self._full, self._bel, t.uf, t.Ms, t.cs, t.stable, t.pot,
+                           self._ref.n_angles, self._obs)
+        else:
+            observe_rows(idx, self._rows, self._alpha, self._full, self._bel, t.Ms, t.stable, t.pot, self._obs)
+
+    def _observe(self, idx: np.ndarray):
+        if len(idx):
+            self._write_obs(np.asarray(idx, dtype=np.int64))
+        return self._obs.copy()
+
+    def _infos(self) -> dict:
+        t, rows, n = self._tables, self._rows, self.num_envs
+        pushed = self._pushes > 0
+        info = {"orientation": self._theta.copy(), "belief": self._belief.copy(), "period": t.periods[rows],
+                "pushes": self._pushes.copy(), "is_success": self._term.copy(),
+                "optimal_pushes": t.optimal[rows], "goldberg_pushes": t.goldberg[rows],
+                "alpha": np.where(pushed, self._alpha, np.nan)}
+        every = np.ones(n, dtype=bool)
+        for key in list(info):
+            info[f"_{key}"] = pushed if key == "alpha" else every
+        return info
+
+    # ------------------------------------------------------------------ rendering
+    def render(self):
+        """A tuple of one ``rgb_array`` frame per env (the single env's drawing)."""
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' to make_vec")
+            return None
+        env, frames = self._ref, []
+        for e in range(self.num_envs):
+            model = self._tables.models[self._rows[e]]
+            F = model.transfer
+            env.model = model
+            env.belief = (Belief.full(F) if self._full[e] else
+                          Belief(F, float(self._alpha[e]), tuple(np.flatnonzero(self._bel[e, :len(F.stable)]).tolist())))
+            env.orientation = float(self._theta[e])
+            env.pushes = int(self._pushes[e])
+            env.last_alpha = float(self._alpha[e]) if self._pushes[e] else None
+            frames.append(env.render())
+        return tuple(frames)
+
+    def close_extras(self, **kwargs) -> None:
+        self._ref.close()

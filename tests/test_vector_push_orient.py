@@ -1,0 +1,169 @@
+"""The native PushOrient-v0 vector env against the single env, step by step."""
+
+from __future__ import annotations
+
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+import envs  # noqa: F401
+from envs.vector.push_orient import PushOrientVectorEnv
+
+_MODES = [dict(mode=m, action_type=a, part=p) for m in ("push", "squeeze")
+          for a in ("continuous", "discrete") for p in ("pentagon", "random")]
+_INFO_KEYS = ("orientation", "period", "pushes", "is_success", "optimal_pushes", "goldberg_pushes")
+N = 5
+
+
+def _belief(row):
+    vals = tuple(float(x) for x in row if not np.isnan(x))
+    return vals or None
+
+
+def _compare_info(info, single_infos, live):
+    for i in np.flatnonzero(live):
+        ref = single_infos[i]
+        for key in _INFO_KEYS:
+            assert info[key][i] == ref[key], (key, i)
+        assert _belief(info["belief"][i]) == ref["belief"]
+        assert info["_alpha"][i] == ("alpha" in ref)
+        if "alpha" in ref:
+            assert info["alpha"][i] == ref["alpha"]
+
+
+@pytest.mark.parametrize("autoreset_mode", ["next_step", "same_step"])
+@pytest.mark.parametrize("kwargs", _MODES, ids=lambda k: "-".join(k.values()))
+def test_same_dynamics_as_the_single_env(kwargs, autoreset_mode):
+    """From the single envs' parts and start orientations (through options) and the same
+    actions, every observation, reward, flag and info is equal, until each first episode ends."""
+    singles = [gym.make("PushOrient-v0", **kwargs) for _ in range(N)]
+    firsts = [env.reset(seed=100 + i) for i, env in enumerate(singles)]
+    options = {"orientation": [info["orientation"] for _, info in firsts]}
+    if kwargs["part"] == "random":
+        options["part"] = [env.unwrapped.part for env in singles]
+        options["com"] = [env.unwrapped.com for env in singles]
+    vec = gym.make_vec("PushOrient-v0", num_envs=N, autoreset_mode=autoreset_mode, **kwargs)
+    assert isinstance(vec, PushOrientVectorEnv)
+    obs, info = vec.reset(seed=0, options=options)
+    np.testing.assert_array_equal(obs, np.stack([o for o, _ in firsts]))
+    _compare_info(info, [i for _, i in firsts], np.ones(N, dtype=bool))
+    live = np.ones(N, dtype=bool)
+    vec.action_space.seed(3)
+    for _ in range(25):
+        actions = vec.action_space.sample()
+        obs, rew, term, trunc, info = vec.step(actions)
+        steps = [env.step(a) if alive else None for env, a, alive in zip(singles, actions, live)]
+        for i in np.flatnonzero(live):
+            s_obs, s_rew, s_term, s_trunc, s_info = steps[i]
+            assert (rew[i], term[i], trunc[i]) == (s_rew, s_term, s_trunc)
+            if autoreset_mode == "same_step" and (s_term or s_trunc):
+                last = info["final_obs"][i]
+                _compare_info(info["final_info"], {i: s_info}, _only(i))
+            else:
+                last = obs[i]
+                _compare_info(info, {i: s_info}, _only(i))
+            np.testing.assert_array_equal(last, s_obs)
+        live &= ~(term | trunc)
+        if not live.any():
+            break
+    assert not live.any()  # every first episode ended within the time limit
+
+
+def _only(i):
+    m = np.zeros(N, dtype=bool)
+    m[i] = True
+    return m
+
+
+def test_next_step_autoreset_and_time_limit():
+    """Pushing along one direction again never orients a pentagon: truncation at the
+    registered 20 pushes, then one reset step (reward 0, flags False, action ignored)."""
+    vec = gym.make_vec("PushOrient-v0", num_envs=3)
+    assert vec.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP and vec.max_episode_steps == 20
+    vec.reset(seed=1)
+    a = np.zeros((3, 1), dtype=np.float32)
+    for t in range(1, 21):
+        obs, rew, term, trunc, info = vec.step(a)
+        assert not term.any() and trunc.all() == (t == 20) and (info["pushes"] == t).all()
+    obs, rew, term, trunc, info = vec.step(a)
+    assert (rew == 0).all() and not (term | trunc).any() and (info["pushes"] == 0).all()
+    assert (obs[:, :72] == 1).all() and not info["_alpha"].any()  # the whole circle again
+
+
+def test_same_step_autoreset_reports_the_last_observation():
+    vec = gym.make_vec("PushOrient-v0", num_envs=2, part="rectangle", action_type="discrete",
+                       autoreset_mode="same_step", max_episode_steps=5)
+    assert vec.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP
+    vec.reset(seed=0)
+    vec.step(np.array([0, 0]))
+    obs, rew, term, trunc, info = vec.step(np.array([9, 9]))  # 0 deg then 45 deg orients a rectangle
+    assert term.all() and info["_final_obs"].all() and info["final_info"]["is_success"].all()
+    assert (obs[:, :72] == 1).all() and (info["pushes"] == 0).all()
+    assert info["final_obs"][0][:72].sum() == 2  # two orientations modulo 2*pi, one modulo pi
+
+
+@pytest.mark.parametrize("part", ["pentagon", "random"])
+def test_seeded_determinism(part):
+    def rollout():
+        vec = gym.make_vec("PushOrient-v0", num_envs=6, part=part, part_pool_size=4)
+        vec.action_space.seed(0)
+        out = [vec.reset(seed=7)[0]]
+        for _ in range(30):
+            out.append(vec.step(vec.action_space.sample())[0])
+        return np.stack(out)
+
+    a, b = rollout(), rollout()
+    np.testing.assert_array_equal(a, b)
+    assert len({row[72:].tobytes() for row in a.reshape(-1, 144)}) > (1 if part == "random" else 0)
+
+
+def test_random_part_pool_is_reused_and_refreshed():
+    vec = PushOrientVectorEnv(num_envs=4, part="random", part_pool_size=3, part_reuse=2)
+    vec.reset(seed=0)
+    first = {m.goldberg_pushes: m for m in [vec.unwrapped._tables.models[r] for r in vec._pool]}
+    pool0 = [vec._tables.models[r] for r in vec._pool]
+    for _ in range(60):
+        vec.step(vec.action_space.sample())
+    pool1 = [vec._tables.models[r] for r in vec._pool]
+    assert first and not any(a is b for a in pool0 for b in pool1)  # every entry replaced
+    # every env plays a pool part or one a refresh replaced while it played
+    assert all(vec._tables.models[r] is not None for r in vec._rows)
+
+
+def test_options_one_value_or_one_per_env_and_errors():
+    vec = gym.make_vec("PushOrient-v0", num_envs=3, part="square")
+    _, info = vec.reset(options={"orientation": 1.0})
+    assert (info["orientation"] == 1.0).all()
+    _, info = vec.reset(options={"orientation": [0.5, 1.5, 7.0], "part": ["rectangle", "square", "rectangle"]})
+    np.testing.assert_allclose(info["orientation"], [0.5, 1.5, 7.0 - 2 * np.pi])
+    assert info["period"].round(6).tolist() == [3.141593, 1.570796, 3.141593]
+    with pytest.raises(ValueError, match="orientation"):
+        vec.reset(options={"orientation": [0.0, np.nan, 1.0]})
+    with pytest.raises(ValueError, match="unknown keys"):
+        vec.reset(options={"goal": 1})
+    with pytest.raises(ValueError, match="3 values"):
+        vec.reset(options={"orientation": [0.0, 1.0]})
+    with pytest.raises(ValueError, match="pymunk"):
+        gym.make_vec("PushOrient-v0", num_envs=2, physics="pymunk")
+    with pytest.raises(ValueError, match="mode"):
+        gym.make_vec("PushOrient-v0", num_envs=2, mode="shove")
+    with pytest.raises(ValueError, match="actions"):
+        vec.step(np.full((3, 1), 2.0, dtype=np.float32))
+
+
+def test_spaces_render_and_pickle():
+    vec = gym.make_vec("PushOrient-v0", num_envs=3, action_type="discrete", render_mode="rgb_array")
+    obs, _ = vec.reset(seed=0)
+    assert vec.observation_space.contains(obs) and vec.single_action_space == gym.spaces.Discrete(72)
+    obs, *_ = vec.step(vec.action_space.sample())
+    assert vec.observation_space.contains(obs)
+    frames = vec.render()
+    assert len(frames) == 3 and all(f.shape == (400, 400, 3) and f.dtype == np.uint8 for f in frames)
+    clone = pickle.loads(pickle.dumps(vec.unwrapped))
+    a = np.array([3, 5, 7])
+    np.testing.assert_array_equal(clone.step(a)[0], vec.step(a)[0])
+    vec.close()
+    vec.close()
