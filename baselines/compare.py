@@ -44,6 +44,21 @@ intervals, and the length ratio), ``pushes.png`` (PushOrient: each policy's push
 first episode with the belief after each) or ``paths.png`` (NHUnicycle: oracle and PPO
 paths on the first episodes, on the map), and ``rollout_<NAME>.gif`` per policy.
 
+Protocol (``baselines.protocol``): a PPO agent's ``config.json`` records the seeds it was
+trained and selected on (``protocol``); the comparison warns (``warnings.warn``, and a line
+under the table, ``results.json`` ``protocol_warnings``) when its episode seeds meet them,
+and says so when an agent has no record (the shipped agents predate it). Held-out seeds
+start at 100000 (``--seed 100000``). ``--gap`` also plays each recorded agent on
+``--episodes`` of its own training episodes (``baselines.protocol.TrainingEpisodes``; at most
+its number of levels) and reports ``policies[NAME]["gap"]``: ``train_episodes``,
+``train_success_rate``, ``train_success_ci``, ``heldout_success_rate`` and ``gap`` (training
+minus held-out success), also as a table under the main one.
+
+PPO agents play their most probable action (deterministic) unless ``--stochastic`` (sample
+every agent's actions) or their ``config.json`` says ``"deterministic": false`` (two shipped
+agents, evaluated as they were trained to be; ``--deterministic`` overrides it); each row's
+``deterministic`` says which, and a line under the table.
+
 The jobs live in their own modules: ``baselines.stats`` (intervals, IQM),
 ``baselines.episodes`` (the episode runner), ``baselines.summary`` (``results.json`` rows,
 ``table.md``), ``baselines.plots`` (chart, GIFs) and, per environment, an adapter
@@ -55,21 +70,29 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 from pathlib import Path
 
 from baselines.adapters import adapter_for
 from baselines.episodes import run_episode
 from baselines.plots import plot_bars, safe_filename, write_gif
 from baselines.policies import POLICY_KINDS, make_policy, parse_policy_spec, policy_names
+from baselines.stats import stratified_ci
 from baselines.summary import markdown_table, summarize
 from envs.cli import add_env_kwargs_argument, check_env_id, check_env_kwargs, parse_env_kwargs
+from baselines.protocol import TrainingEpisodes, overlap_warnings
 
-__all__ = ["run_comparison", "write_outputs", "build_parser", "resolve", "main"]
+__all__ = ["run_comparison", "generalization_gap", "write_outputs", "build_parser", "resolve", "main"]
 
 
 def run_comparison(env_id: str, env_kwargs: dict, specs: list[str], episodes: int, seed: int,
-                   progress: bool = True, n_traces: int = 3, gif: bool = True) -> tuple[dict, dict]:
-    """Play ``episodes`` seeded episodes with every policy; return (results, per-policy episodes)."""
+                   progress: bool = True, n_traces: int = 3, gif: bool = True, deterministic: bool | None = None,
+                   gap: bool = False) -> tuple[dict, dict]:
+    """Play ``episodes`` seeded episodes with every policy; return (results, per-policy episodes).
+
+    ``deterministic`` True/False forces every learned agent's actions (most probable /
+    sampled); None keeps each agent's own choice. ``gap``: the generalization gap of every
+    agent that records its training seeds."""
     import gymnasium as gym
 
     import envs  # noqa: F401
@@ -82,6 +105,14 @@ def run_comparison(env_id: str, env_kwargs: dict, specs: list[str], episodes: in
         env = gym.make(env_id, render_mode="rgb_array" if gif else None, **env_kwargs)
         envs_[name] = env
         policies[name] = make_policy(spec, env, seed=seed)
+        if deterministic is not None and hasattr(policies[name], "deterministic"):
+            policies[name].deterministic = bool(deterministic)
+    notes = []
+    for name, p in policies.items():
+        if getattr(p, "config", None) is not None:
+            notes += overlap_warnings(name, p.config, range(seed, seed + episodes))
+    for note in notes:
+        warnings.warn(note, stacklevel=2)
 
     from tqdm.auto import tqdm
 
@@ -107,9 +138,33 @@ def run_comparison(env_id: str, env_kwargs: dict, specs: list[str], episodes: in
             ep.update(fields)
     meta = {n: {"deterministic": p.deterministic} for n, p in policies.items() if hasattr(p, "deterministic")}
     results = summarize(env_id, env_kwargs, episodes, seed, names, specs, records, meta)
+    results["protocol_warnings"] = notes
+    if gap:
+        for name, p in policies.items():
+            if getattr(p, "config", None) is not None:
+                results["policies"][name]["gap"] = generalization_gap(p, episodes, results["policies"][name], seed)
     for env in envs_.values():
         env.close()
     return results, records
+
+
+def generalization_gap(policy, episodes: int, heldout_row: dict, seed: int = 0) -> dict:
+    """Success of a learned agent on ``episodes`` of its own training episodes vs the held-out
+    row's; ``{"gap": None, "reason": ...}`` when the agent does not record its training seeds."""
+    record = (policy.config.get("protocol") or {}).get("train_seeds")
+    if record is None:
+        return {"gap": None, "reason": "training seeds unknown (config.json has no protocol record)"}
+    if record["mode"] == "vector":
+        return {"gap": None, "reason": "trained on a native vector env, whose episodes cannot be replayed; "
+                                       "train with --train-levels (or --vec dummy) for a gap"}
+    env = TrainingEpisodes(policy.make_env(), record)
+    n = episodes if record["mode"] == "streams" else min(episodes, env.count)
+    succ = [float(run_episode(env, policy, j)["success"]) for j in range(n)]
+    env.close()
+    train = float(sum(succ) / n)
+    return {"train_episodes": n, "train_seeds": record, "train_success_rate": train,
+            "train_success_ci": stratified_ci(succ, seed=seed), "heldout_success_rate": heldout_row["success_rate"],
+            "gap": train - heldout_row["success_rate"]}
 
 
 def write_outputs(out, results: dict, records: dict, env_kwargs: dict, gif: bool = True) -> list[Path]:
@@ -150,6 +205,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", default="results/compare")
     p.add_argument("--no-gif", action="store_true", help="skip the rollout GIFs")
+    acts = p.add_mutually_exclusive_group()
+    acts.add_argument("--stochastic", dest="deterministic", action="store_const", const=False, default=None,
+                      help="PPO agents sample their actions (default: most probable, unless an agent's "
+                           "config.json says \"deterministic\": false)")
+    acts.add_argument("--deterministic", dest="deterministic", action="store_const", const=True,
+                      help="every PPO agent plays its most probable action, whatever its config.json says")
+    p.add_argument("--gap", action="store_true",
+                   help="also play each PPO agent on its own training episodes: the generalization gap")
     p.add_argument("--no-progress", action="store_true")
     return p
 
@@ -184,7 +247,8 @@ def main(argv=None) -> int:
     try:
         env_id, env_kwargs, specs = resolve(args)
         results, records = run_comparison(env_id, env_kwargs, specs, args.episodes, args.seed,
-                                          progress=not args.no_progress, gif=not args.no_gif)
+                                          progress=not args.no_progress, gif=not args.no_gif,
+                                          deterministic=args.deterministic, gap=args.gap)
     except (ValueError, FileNotFoundError, ImportError) as exc:
         parser.error(str(exc))
     print(markdown_table(results))

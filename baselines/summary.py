@@ -99,4 +99,38 @@ def markdown_table(results: dict) -> str:
                       f"{_fmt(q['return_iqm'])} {_interval(q['return_iqm_ci'])}"]
     lines += ["", "Ratios are over the episodes both the policy and the oracle solve; lengths are "
                   f"{length_note()} over successful episodes."]
+    lines += _actions_note(results) + _gap_table(results)
+    checks = results.get("protocol_warnings") or []
+    lines += [""] + [f"Held-out check: {w}" for w in checks] if checks else []
     return "\n".join(lines) + "\n"
+
+
+def _actions_note(results: dict) -> list[str]:
+    """Which learned agents played their most probable action and which sampled."""
+    rows = {n: r["deterministic"] for n, r in results["policies"].items() if "deterministic" in r}
+    if not rows:
+        return []
+    most = [n for n, d in rows.items() if d]
+    sampled = [n for n, d in rows.items() if not d]
+    parts = ([f"most probable (deterministic) for {', '.join(most)}"] if most else []) + (
+        [f"sampled for {', '.join(sampled)}"] if sampled else [])
+    return ["", "Learned agents' actions: " + "; ".join(parts) + "."]
+
+
+def _gap_table(results: dict) -> list[str]:
+    """The generalization gap (``--gap``): success on training episodes vs held-out ones."""
+    gaps = {n: r["gap"] for n, r in results["policies"].items() if "gap" in r}
+    if not gaps:
+        return []
+    lines = ["", "| agent | training episodes | success on them | 95% CI | held-out success | gap |",
+             "|---|---|---|---|---|---|"]
+    for name, g in gaps.items():
+        if g.get("gap") is None:
+            lines.append(f"| {name} | - | - | - | {_fmt(results['policies'][name]['success_rate'])} | "
+                         f"unknown: {g['reason']} |")
+            continue
+        t = g["train_seeds"]
+        lines.append(f"| {name} | {g['train_episodes']} ({t['mode']} [{t['start']}, {t['stop']})) | "
+                     f"{_fmt(g['train_success_rate'])} | {_interval(g['train_success_ci'])} | "
+                     f"{_fmt(g['heldout_success_rate'])} | {g['gap']:+.2f} |")
+    return lines

@@ -2,7 +2,7 @@
 
 ``SeededEvalCallback`` replaces stable-baselines3's ``EvalCallback`` in ``training.train``.
 Every ``eval_freq`` calls of the vector env it plays the *same* episodes,
-``env.reset(seed=s)`` for ``s`` in ``seeds`` (``training.protocol``'s selection seeds), with
+``env.reset(seed=s)`` for ``s`` in ``seeds`` (``baselines.protocol``'s selection seeds), with
 the comparison's episode runner (``baselines.episodes.run_episode``) and scores them with
 the comparison's own rows (``baselines.summary.summarize``), so a curve point means what a
 ``baselines.compare`` table cell means. The oracle (``baselines.policies.ORACLES``) plays
@@ -29,11 +29,11 @@ evaluation and stops training by returning False, as with SB3's ``EvalCallback``
 this callback as ``parent``, which keeps ``EvalCallback``'s attributes
 (``last_mean_reward``, ``best_mean_reward``, ``evaluations_timesteps``,
 ``evaluations_results``, ``evaluations_length``, ``evaluations_successes``, ``eval_env``:
-the training ``VecNormalize`` or None) and ``last_row``, the latest ``curve.csv`` row. The logger gets ``eval/mean_reward``,
-``eval/success_rate``, ``eval/mean_ep_length`` and ``eval/ratio_to_oracle``. Observations
-are normalised with the training ``VecNormalize``'s current statistics, without updating
-them; torch's random state is restored after each evaluation, so evaluating does not change
-training.
+the training ``VecNormalize`` or None) and ``last_row``, the latest ``curve.csv`` row.
+The logger gets ``eval/mean_reward``, ``eval/success_rate``, ``eval/mean_ep_length`` and
+``eval/ratio_to_oracle``. Observations are normalised with the training ``VecNormalize``'s
+current statistics, without updating them; torch's and numpy's global random states are
+restored after each evaluation, so evaluating does not change training.
 """
 
 from __future__ import annotations

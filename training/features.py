@@ -68,7 +68,7 @@ class NHDictFeatures(BaseFeaturesExtractor):
 
     SB3's ``CombinedExtractor`` gives image keys NatureCNN, whose 8x8 stride-4 first layer
     needs at least 36x36 cells; this one takes any grid of 8 cells or more a side: three
-    3x3 convolutions (the last two of stride 2), then a linear layer to ``cnn_dim``
+    3x3 convolutions of stride 2 (cheap on CPU), then a linear layer to ``cnn_dim``
     features, concatenated with the flat keys (lidar, goal, odometry, previous action, field).
 
     Args:
@@ -88,7 +88,7 @@ class NHDictFeatures(BaseFeaturesExtractor):
         self.flat_keys = flat_keys
         c1, c2, c3 = channels
         self.cnn = nn.Sequential(
-            nn.Conv2d(grid.shape[0], c1, 3, padding=1), nn.ReLU(),
+            nn.Conv2d(grid.shape[0], c1, 3, stride=2, padding=1), nn.ReLU(),
             nn.Conv2d(c1, c2, 3, stride=2, padding=1), nn.ReLU(),
             nn.Conv2d(c2, c3, 3, stride=2, padding=1), nn.ReLU(),
             nn.Flatten(),

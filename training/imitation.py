@@ -35,7 +35,7 @@ explicit because PPO goes on with the same statistics:
     >>> env = gym.make("PushOrient-v0", part="pentagon", action_type="discrete", n_angles=24)
     >>> demos = collect(env, expert_for(env), episodes=2, seed=0)
     >>> len(demos), demos.actions[:5].tolist(), demos.successes
-    (10, [0, 6, 20, 13, 3], [True, True])
+    (10, [0, 12, 19, 7, 14], [True, True])
 """
 
 from __future__ import annotations

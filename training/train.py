@@ -31,8 +31,9 @@ statistics (a curriculum, e.g. random worlds first, then the maze); ``config.jso
 the source and its own config under ``init_from``.
 
 Protocol (``baselines.protocol``): ``config.json``'s ``protocol`` records the training seeds
-(``train_seeds``: ``{"mode": "streams", "start": seed, "stop": seed + n_envs (+1 with
---warm-start)}``, or ``{"mode": "levels", ...}`` with ``--train-levels N``: every training
+(``train_seeds``: ``{"mode": "vector", "start": seed, "stop": seed + 1 (+1 with
+--warm-start)}`` for ``--vec native``, ``"streams"`` with ``stop = seed + n_envs (+1)`` for
+``--vec dummy/subproc``, or ``{"mode": "levels", ...}`` with ``--train-levels N``: every training
 episode is one of N fixed levels, Procgen's ``num_levels``), the selection seeds of the
 evaluation (``selection_seeds``: ``[10000, 10000 + --eval-episodes)``, the same episodes at
 every evaluation) and ``heldout_seed_start`` (100000), where tests begin. The evaluation
@@ -43,8 +44,8 @@ Vector env (``--vec``): ``native`` (the default) trains on the env's own batched
 (``envs.vector.sb3_vec_env``, one process); ``subproc`` and ``dummy`` on SB3's vectors of single
 envs (with ``--train-levels`` the default is ``auto``: those wrap each env in ``LevelSet``).
 ``config.json`` records it under ``vec``. A native env draws every episode from one generator
-seeded by ``--seed``, so its training episodes are not the per-env streams of the protocol
-record (held-out and selection seeds stay disjoint from them all the same).
+seeded by ``--seed`` (the protocol's ``"vector"`` mode): its episodes cannot be replayed one
+by one for ``baselines.compare --gap`` (held-out and selection seeds stay disjoint from them).
 
 Warm start (``training.imitation``): ``--warm-start bc`` fits the policy to
 ``--bc-episodes`` oracle episodes for ``--bc-epochs`` epochs before PPO (``dagger``: then
@@ -220,8 +221,11 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         from baselines.protocol import protocol_record, train_seeds
 
         n_envs = args.n_envs or int(entry.get("n_envs", 1))
-        protocol = protocol_record(train_seeds(args.seed, n_envs + (1 if args.warm_start else 0), args.train_levels,
-                                               args.level_start), args.eval_episodes)
+        vec_kind = args.vec_env or ("auto" if args.train_levels is not None else "native")
+        # training streams: one per single env, or the native vector env's one generator
+        n_streams = 1 if vec_kind == "native" else n_envs
+        protocol = protocol_record(train_seeds(args.seed, n_streams + (1 if args.warm_start else 0), args.train_levels,
+                                               args.level_start, vector=vec_kind == "native"), args.eval_episodes)
         # Fail on bad env kwargs here, with the env's own message, not inside a worker.
         import gymnasium as gym
 
@@ -245,7 +249,6 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
 
     train = protocol["train_seeds"]
     levels = (train["start"], train["stop"]) if train["mode"] == "levels" else None
-    vec_kind = args.vec_env or ("auto" if levels is not None else "native")
     venv = make_vec(env_id, env_kwargs, n_envs, args.seed, vec_kind, levels)
     if norm_kw is not None:
         if args.resume and (out / "vecnormalize.pkl").is_file():
@@ -350,7 +353,7 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         if levels is not None:
             demo_env = LevelSet(demo_env, *levels)
         warm = warm_start(model, venv, demo_env, args.warm_start, args.bc_episodes, args.bc_epochs,
-                          seed=args.seed + n_envs, rounds=args.dagger_rounds)
+                          seed=args.seed + n_streams, rounds=args.dagger_rounds)
         demo_env.close()
         if not args.quiet:
             print(f"warm start ({args.warm_start}): {warm['samples']} expert-labelled steps, loss "

@@ -52,6 +52,28 @@ PushOrient-v0/random:
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=[256, 256])"
 
+# FenceOrient-v0 on a fixed part (the irregular pentagon: the exact fence design has 5 fences,
+# starting on the right), fence angles on a grid of 24 over [5, 85] deg (the grid optimum is
+# also 5; a random agent succeeds 1.7% of the time). PushOrient-v0's fixed-part settings.
+FenceOrient-v0:
+  env_kwargs:
+    part: pentagon
+    action_type: discrete
+    n_angles: 24
+  n_envs: 8
+  n_timesteps: !!float 1e5
+  policy: 'MlpPolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.95
+  ent_coef: 0.0
+  learning_rate: lin_1e-3
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[64, 64])"
+
 # NHUnicycle-v0 in the maze (10 m x 10 m), random start and goal poses each episode.
 # The reward is already shaped (progress on the obstacle-aware distance field); lidar and
 # goal features lie in [-1, 1]. Normalising observations and rewards is rl-zoo3's usual
@@ -113,7 +135,7 @@ PushOrient-v0/random-circular:
   clip_range: 0.2
   policy_kwargs: "dict(features_extractor_class=CircularPushFeatures, net_arch=dict(pi=[64], vf=[64]))"
 
-# NHUnicycle-v0 with obs_type="dict" (envs/nh_observations.py): an egocentric 24x24 grid of
+# NHUnicycle-v0 with obs_type="dict" (envs/nh_observations.py): an egocentric 16x16 grid (0.25 m cells) of
 # obstacle proximity and of the distance-to-goal field, lidar, goal, odometry, previous
 # action and the field's descent direction, through NHDictFeatures (training/features.py: a
 # small CNN on the grid). Every entry lies in [-1, 1], so only rewards are normalised.
@@ -152,3 +174,26 @@ NHUnicycle-v0/maze_dict:
   learning_rate: lin_5e-4
   clip_range: 0.2
   policy_kwargs: "dict(features_extractor_class=NHDictFeatures, net_arch=[128, 128])"
+
+# PushOrient-v0, random parts, obs_type="candidates" (envs/candidate_obs.py): a row per grid
+# direction, in the part frame, scored by one shared MLP (training/direction_policy.py), so
+# the policy is exactly equivariant to rotations of the world by grid steps.
+PushOrient-v0/random_candidates:
+  env_kwargs:
+    part: random
+    action_type: discrete
+    n_angles: 36
+    obs_type: candidates
+  n_envs: 8
+  n_timesteps: !!float 5e5
+  policy: 'training.direction_policy:CandidatePolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 128
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.95
+  ent_coef: 0.001
+  learning_rate: lin_1e-3
+  clip_range: 0.2
+  policy_kwargs: "dict(hidden=[64, 64])"

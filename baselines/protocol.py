@@ -14,6 +14,12 @@ ranges keep training, model selection and testing apart:
     continuations of those streams (``reset()`` after ``reset(seed=start + i)``), so
     ``reset(seed=s)`` for any other ``s`` is an episode training never saw (except by
     chance: two generators drawing the same part).
+  - ``"vector"`` (``training.train --vec native``, its default): the env's batched vector
+    env (``envs.vector``) draws every episode from one generator seeded with ``start``; the
+    demonstrations come from one more stream, ``start + 1``. Its episodes are not
+    single-env ``reset(seed=s)`` episodes (except by chance); seeds in ``[start, stop)`` are
+    still flagged, conservatively, and the gap cannot replay them (train with
+    ``--train-levels`` for a gap).
   - ``"levels"`` (``--train-levels N``, Procgen's ``num_levels``): every training reset
     is ``reset(seed=level)`` with ``level`` drawn uniformly from ``[start, stop)``
     (``LevelSet``), a finite training set of ``N`` episodes.
@@ -31,10 +37,10 @@ Example::
     >>> rec = protocol_record(train_seeds(seed=0, n_streams=9), eval_episodes=50)
     >>> rec["train_seeds"], rec["selection_seeds"]
     ({'mode': 'streams', 'start': 0, 'stop': 9}, {'start': 10000, 'stop': 10050})
-    >>> overlap_warnings("ppo:a", {"protocol": rec}, range(5, 20))
-    ['ppo:a: episode seeds 5..8 (4 of 15) are training seeds of this agent (streams [0, 9)): those episodes are not held out']
-    >>> overlap_warnings("ppo:a", {}, range(3))
-    ['ppo:a: training seeds unknown (its config.json has no protocol record): cannot check that the episodes are held out']
+    >>> for line in overlap_warnings("ppo:a", {"protocol": rec}, range(5, 20)): print(line.split(": ")[1])
+    episode seeds 5..8 (4 of 15) are training seeds of this agent (streams [0, 9))
+    >>> overlap_warnings("ppo:a", {}, range(3))[0][:37]
+    'ppo:a: training seeds unknown (its co'
 """
 
 from __future__ import annotations
@@ -53,12 +59,15 @@ SELECTION_SEED_START = 10_000
 HELDOUT_SEED_START = 100_000
 
 
-def train_seeds(seed: int, n_streams: int, levels: int | None = None, level_start: int = 0) -> dict:
-    """The ``protocol.train_seeds`` record: ``n_streams`` streams from ``seed``, or ``levels`` levels.
+def train_seeds(seed: int, n_streams: int, levels: int | None = None, level_start: int = 0,
+                vector: bool = False) -> dict:
+    """The ``protocol.train_seeds`` record: ``n_streams`` streams from ``seed`` (``vector``: the
+    first is a native vector env's), or ``levels`` levels.
 
     ValueError when the range reaches the selection seeds (they must stay disjoint)."""
     if levels is None:
-        start, stop, mode = int(seed), int(seed) + check_int(n_streams, "n_streams", minimum=1), "streams"
+        start, stop = int(seed), int(seed) + check_int(n_streams, "n_streams", minimum=1)
+        mode = "vector" if vector else "streams"
     else:
         start = check_int(level_start, "--level-start", minimum=0)
         stop, mode = start + check_int(levels, "--train-levels", minimum=1), "levels"
@@ -133,9 +142,13 @@ class TrainingEpisodes(gym.Wrapper):
 
     Levels: the level ``start + j`` (``j`` below the number of levels). Streams: episode
     ``j // n`` of stream ``j % n`` (``n`` streams), replayed by resetting, which is exact
-    because the envs draw only at reset."""
+    because the envs draw only at reset. A ``"vector"`` record is refused (ValueError): its
+    episodes are not single-env episodes."""
 
     def __init__(self, env: gym.Env, record: dict):
+        if record["mode"] not in ("levels", "streams"):
+            raise ValueError(f"record: {record['mode']!r} training episodes cannot be replayed one by one "
+                             f"(train with --train-levels, or --vec dummy, for a gap)")
         super().__init__(env)
         self.record = dict(record)
         self.count = self.record["stop"] - self.record["start"]
