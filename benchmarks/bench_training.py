@@ -37,6 +37,7 @@ PRETRAINED = ROOT / "training" / "pretrained"
 TARGETS = {
     "po_fixed": ("push_orient_pentagon", "PushOrient-v0", 100, 1.00, 1.05, 200_000),
     "po_random": ("push_orient_random", "PushOrient-v0", 500, 0.95, 1.20, 2_000_000),
+    "fo_fixed": ("fence_orient_pentagon", "FenceOrient-v0", 100, 1.00, 1.00, 200_000),
     "nh_maze": ("nh_maze", "NHUnicycle-v0", 100, 0.90, None, 1_000_000),
     "nh_random": ("nh_random", "NHUnicycle-v0", 100, 0.80, 1.50, 2_000_000),
 }

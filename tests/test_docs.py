@@ -28,6 +28,7 @@ MANUALS = [
     "envs.kinematics",
     "envs.collision",
     "envs.worlds",
+    "envs.fence_orient",
 ]
 FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 
