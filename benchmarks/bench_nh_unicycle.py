@@ -2,7 +2,9 @@
 
 Both environments come from ``gym.make`` (so both pay the same wrapper stack: TimeLimit,
 OrderEnforcing, PassiveEnvChecker) and are driven by uniformly random actions, resetting
-on episode end, which is what a rollout collector sees early in training. Rounds
+on episode end, which is what a rollout collector sees early in training, after the
+process's first ``--warmup`` resets (timed and printed apart: they fill the distance-field
+cache of each named world, a one-time cost per process). Rounds
 alternate between the two so that a load change on a shared machine affects both; the
 median over rounds is reported. The issue's goal: NHUnicycle-v0 with 32 rays at >= 0.5x
 CartPole-v1's steps/s.
@@ -13,6 +15,7 @@ Run: ``python -m benchmarks.bench_nh_unicycle [--steps N] [--rounds R]``.
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import time
 
@@ -52,6 +55,7 @@ def main(argv: list[str] | None = None) -> dict:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--steps", type=int, default=5000, help="steps per round and environment")
     ap.add_argument("--rounds", type=int, default=5)
+    ap.add_argument("--warmup", type=int, default=300, help="resets per NHUnicycle config before the rounds")
     args = ap.parse_args(argv)
 
     configs = {
@@ -59,6 +63,18 @@ def main(argv: list[str] | None = None) -> dict:
         "NHUnicycle-v0 forest, continuous": dict(world="forest", action_type="continuous"),
         "NHUnicycle-v0 random world, discrete": dict(world="random"),
     }
+    # a process's first resets on a named world also fill its cache of grid distances
+    # (envs.potential: up to four Dijkstra runs per new goal until a quarter of the nodes
+    # have rows, then all at once): timed here, apart from the steady state below
+    cold = {}
+    for name, kw in configs.items():
+        env = gym.make("NHUnicycle-v0", n_rays=32, **kw)
+        env.reset(seed=0)
+        t = time.perf_counter()
+        for _ in range(args.warmup):
+            env.reset()
+        cold[name] = 1e3 * (time.perf_counter() - t) / max(args.warmup, 1)
+        env.close()
     results: dict[str, list[dict]] = {"CartPole-v1": [], **{k: [] for k in configs}}
     for r in range(args.rounds):
         results["CartPole-v1"].append(run("CartPole-v1", args.steps, seed=r))
@@ -80,8 +96,11 @@ def main(argv: list[str] | None = None) -> dict:
     step_ratio = med("CartPole-v1", "step_us") / med("NHUnicycle-v0 maze, discrete", "step_us")
     print(f"\nNHUnicycle-v0 (maze, 32 rays) / CartPole-v1 steps/s = {ratio:.3f} with resets, "
           f"{step_ratio:.3f} for step() alone (goal >= {GOAL_RATIO}: {'met' if ratio >= GOAL_RATIO else 'NOT met'}); "
-          f"median of {args.rounds} alternating rounds of {args.steps} steps; compiled kernels: {HAVE_NUMBA}")
+          f"median of {args.rounds} alternating rounds of {args.steps} steps; compiled kernels: {HAVE_NUMBA}; "
+          f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
     summary["step_only"] = step_ratio
+    print("first resets of a process (cache filling), ms each: "
+          + "; ".join(f"{name}: {ms:.2f} over {args.warmup}" for name, ms in cold.items()))
     return summary
 
 

@@ -10,7 +10,8 @@ random actions drawn beforehand, at 1, 64 and 1024 envs, for:
   (at 1 and 64 envs; 1024 single NH envs take minutes just to build).
 
 Rounds alternate between the envs so that a load change on a shared machine affects all;
-the best round is reported. The issue's goal: NHUnicycle (maze, 32 rays) at 1024 envs
+the best round is reported, and at 1024 envs also steps per CPU-second (all threads), which
+load inflates far less than wall time, with the load average. The issue's goal: NHUnicycle (maze, 32 rays) at 1024 envs
 >= 0.1x ``CartPoleVectorEnv``.
 
 Run: ``python -m benchmarks.bench_vector_nh [--steps N] [--rounds R] [--world maze]``.
@@ -19,6 +20,7 @@ Run: ``python -m benchmarks.bench_vector_nh [--steps N] [--rounds R] [--world ma
 from __future__ import annotations
 
 import argparse
+import os
 import time
 
 import gymnasium as gym
@@ -29,15 +31,16 @@ GOAL_RATIO = 0.1
 SIZES = (1, 64, 1024)
 
 
-def vec_steps_per_second(env, steps: int, seed: int = 0) -> float:
+def vec_steps_per_second(env, steps: int, seed: int = 0, clock=time.perf_counter) -> float:
+    """Env steps per second of ``clock`` (wall time; ``time.process_time``: CPU time of all threads)."""
     env.action_space.seed(seed)
     actions = [env.action_space.sample() for _ in range(steps)]
     env.reset(seed=seed)
     env.step(actions[0])  # compiled kernels and first allocations: not timed
-    t = time.perf_counter()
+    t = clock()
     for a in actions:
         env.step(a)
-    return env.num_envs * steps / (time.perf_counter() - t)
+    return env.num_envs * steps / (clock() - t)
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -56,10 +59,14 @@ def main(argv: list[str] | None = None) -> dict:
             envs_[("NHUnicycle sync", n)] = gym.make_vec("envs:NHUnicycle-v0", num_envs=n,
                                                          vectorization_mode="sync", **nh_kw)
             envs_[("CartPole-v1 sync", n)] = gym.make_vec("CartPole-v1", num_envs=n, vectorization_mode="sync")
+    cpu: dict[str, float] = {}
     for r in range(args.rounds):
         for key, env in envs_.items():
             steps = args.steps * (10 if key[1] == 1 else 1)
             rows[key] = max(rows.get(key, 0.0), vec_steps_per_second(env, steps, seed=r))
+        for name in ("NHUnicycle native", "CartPoleVectorEnv"):  # CPU time: what load cannot inflate
+            cpu[name] = max(cpu.get(name, 0.0), vec_steps_per_second(envs_[(name, 1024)], args.steps, r,
+                                                                      time.process_time))
     print(f"{'vector env':22s} {'envs':>5s} {'steps/s':>11s} {'CartPole steps/s':>17s} {'ratio':>7s}")
     summary = {}
     for (name, n), sps in rows.items():
@@ -72,6 +79,10 @@ def main(argv: list[str] | None = None) -> dict:
     print(f"\nNHUnicycle native vector env ({args.world}, 32 rays) at 1024 envs / CartPoleVectorEnv = {ratio:.3f} "
           f"(goal >= {GOAL_RATIO}: {'met' if ratio >= GOAL_RATIO else 'NOT met'}); sync rows compare with "
           f"CartPole-v1 under sync; best of {args.rounds} alternating rounds")
+    cpu_ratio = cpu["NHUnicycle native"] / cpu["CartPoleVectorEnv"]
+    print(f"the same in CPU time (all threads): {cpu['NHUnicycle native']:.0f} / {cpu['CartPoleVectorEnv']:.0f} "
+          f"steps per CPU-second = {cpu_ratio:.3f}; load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores")
+    summary["cpu_ratio_1024"] = cpu_ratio
     for env in envs_.values():
         env.close()
     return summary

@@ -8,7 +8,12 @@ edge or bound wall, capped at ``max_range``. Exact: ``p + t r = a + u e`` gives,
 
 The env's step runs it every time, so it is a compiled loop (``envs.jit``) over arrays
 cached on the world (``lidar_tables``); ``lidar_kernel`` is public so that the env can
-fuse it with the rest of its observation in one compiled call.
+fuse it with the rest of its observation in one compiled call. It tests few ray/edge
+pairs: rings out of range and edges out of range or facing away are culled; the others,
+nearest first, meet only the rays inside the angle they subtend, and a ray already
+shorter than an edge's distance skips it; the tests are multiplied out, so only a hit
+divides. The ranges agree with the rays x edges reference (``tests/reference_kernels.py``)
+to 1e-12 (tests).
 
 >>> from envs.worlds import World
 >>> lidar(World((0, 0, 10, 10), []), (5.0, 5.0, 0.0), n_rays=4, max_range=20.0).tolist()
@@ -32,9 +37,10 @@ __all__ = ["lidar", "lidar_tables", "lidar_kernel"]
 def lidar_tables(world: World, n_rays: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(seg, rays, starts)`` for :func:`lidar_kernel`, cached on the world per ray count.
 
-    ``seg`` (4, M): edge starts and vectors (the bound walls first, as polygon 0, then each
-    obstacle's closed ring); ``rays`` (2, n_rays): body-frame ray directions; ``starts``:
-    the ring boundaries (edges ``starts[i]:starts[i + 1]`` close polygon ``i``).
+    ``seg`` (8, M): edge starts and vectors (rows 0-3; the bound walls first, as polygon 0,
+    then each obstacle's closed ring) and the bounding box of the edge's ring (rows 4-7);
+    ``rays`` (2, n_rays): body-frame ray directions; ``starts``: the ring boundaries (edges
+    ``starts[i]:starts[i + 1]`` close polygon ``i``).
     """
     def build():
         e = world.edges
@@ -42,7 +48,12 @@ def lidar_tables(world: World, n_rays: int) -> tuple[np.ndarray, np.ndarray, np.
         phi = 2 * np.pi * np.arange(n_rays) / n_rays
         # packed into few arrays: numba's dispatch cost grows with the number of arguments
         starts = np.cumsum([0, 4] + [len(o) for o in world.obstacles]).astype(np.int64)
-        return (np.ascontiguousarray(np.stack([e[:, 0, 0], e[:, 0, 1], d[:, 0], d[:, 1]])),
+        # rows 4..7: the bounding box of each edge's ring, so that a far or outside ring is
+        # skipped whole
+        ring = np.repeat(np.arange(len(starts) - 1), np.diff(starts))
+        box = np.array([[e[a:b, :, 0].min(), e[a:b, :, 1].min(), e[a:b, :, 0].max(), e[a:b, :, 1].max()]
+                        for a, b in zip(starts[:-1], starts[1:])]).reshape(-1, 4)[ring].T
+        return (np.ascontiguousarray(np.concatenate([np.stack([e[:, 0, 0], e[:, 0, 1], d[:, 0], d[:, 1]]), box])),
                 np.ascontiguousarray(np.stack([np.cos(phi), np.sin(phi)])), starts)
 
     return world.cached(("lidar", n_rays), build)
@@ -59,27 +70,35 @@ def lidar(world: World, pose: Any, n_rays: int = 32, max_range: float = 4.0) -> 
 
 @njit
 def lidar_kernel(x, y, th, seg, rays, max_range, starts):
-    """seg (4, M): edge starts and vectors; edges starts[i]:starts[i+1] close polygon i
-    (the bound walls come first, as polygon 0)."""
+    """seg (8, M): edge starts and vectors, then their ring's box; edges starts[i]:starts[i+1]
+    close polygon i (the bound walls come first, as polygon 0)."""
     ax, ay, ex, ey = seg[0], seg[1], seg[2], seg[3]
     cphi, sphi = rays[0], rays[1]
     K = cphi.shape[0]
     M = ax.shape[0]
     # per-edge work once: cross(a - p, e), and culling of the edges no ray can hit first:
     # those beyond max_range, and obstacle edges facing away from p (a ray from outside a
-    # closed polygon meets a facing edge first) unless p is inside that obstacle
-    tn = np.empty(M)
+    # closed polygon meets a facing edge first) unless p is inside that obstacle. The kept
+    # edges are sorted by their distance from p, nearest first (insertion: there are few).
+    scratch = np.empty((2, M))  # few allocations: each costs about as much as a ray test
+    tn, near = scratch[0], scratch[1]
     keep = np.empty(M, dtype=np.int64)
     nk = 0
     r2 = max_range * max_range
     for o in range(starts.shape[0] - 1):
         inside = o == 0  # the bounds: p is inside, every wall edge faces it
-        if o > 0:
-            for j in range(starts[o], starts[o + 1]):  # crossing-number point-in-polygon
-                y0, y1 = ay[j], ay[j] + ey[j]
-                if (y0 > y) != (y1 > y):
-                    if x < ax[j] + (y - y0) * ex[j] / ey[j]:
-                        inside = not inside
+        if o > 0 and starts[o] < starts[o + 1]:
+            j0 = starts[o]
+            gx = max(seg[4, j0] - x, 0.0, x - seg[6, j0])  # distance to the ring's box, by axis
+            gy = max(seg[5, j0] - y, 0.0, y - seg[7, j0])
+            if gx * gx + gy * gy > r2:  # every edge of the ring is out of range
+                continue
+            if gx == 0.0 and gy == 0.0:  # in the box: crossing-number point-in-polygon
+                for j in range(starts[o], starts[o + 1]):
+                    y0, y1 = ay[j], ay[j] + ey[j]
+                    if (y0 > y) != (y1 > y):
+                        if x < ax[j] + (y - y0) * ex[j] / ey[j]:
+                            inside = not inside
         for j in range(starts[o], starts[o + 1]):
             wx = ax[j] - x
             wy = ay[j] - y
@@ -91,30 +110,86 @@ def lidar_kernel(x, y, th, seg, rays, max_range, starts):
             t = min(max(t, 0.0), 1.0)
             dx = wx + t * ex[j]
             dy = wy + t * ey[j]
-            if dx * dx + dy * dy > r2:
+            d2 = dx * dx + dy * dy
+            if d2 > r2:
                 continue
-            tn[nk] = c
-            keep[nk] = j
+            i = nk
+            while i > 0 and near[i - 1] > d2:
+                tn[i], near[i], keep[i] = tn[i - 1], near[i - 1], keep[i - 1]
+                i -= 1
+            tn[i], near[i], keep[i] = c, d2, j
             nk += 1
-    out = np.empty(K)
+    # each kept edge only meets the rays inside the angle it subtends from p (under a half
+    # turn): those rays, widened by one on each side against the angle's error, are tested
+    # with the same arithmetic as a test of every ray, so the ranges are the same to the
+    # bit. Nearest edges first: a ray whose range already falls short of an edge's distance
+    # from p (less a margin far above rounding) cannot end on it and is not tested.
+    out = np.full(K, max_range)
     c = math.cos(th)
     s = math.sin(th)
+    world_rays = np.empty((2, K))
+    rx, ry = world_rays[0], world_rays[1]
     for k in range(K):
-        rx = c * cphi[k] - s * sphi[k]
-        ry = s * cphi[k] + c * sphi[k]
-        best = max_range
-        for i in range(nk):
-            j = keep[i]
-            denom = rx * ey[j] - ry * ex[j]
-            if denom == 0.0:
+        rx[k] = c * cphi[k] - s * sphi[k]
+        ry[k] = s * cphi[k] + c * sphi[k]
+    step = 2.0 * math.pi / K
+    for i in range(nk):
+        j = keep[i]
+        reach = math.sqrt(near[i]) - 1e-9
+        if tn[i] == 0.0:  # p on the edge's line: every ray may meet it
+            k0, count = 0, K
+        else:
+            # atan2 of both ends within 2e-5 rad (odd minimax polynomial of atan on [0, 1]) at
+            # a fraction of libm's cost: the pick is widened by a ray on each side, far more
+            # than the error (a ray is 2 pi / 4096 = 1.5e-3 rad at the most)
+            a0 = a1 = 0.0
+            for end in range(2):
+                px, py = ax[j] + end * ex[j] - x, ay[j] + end * ey[j] - y
+                qx, qy = abs(px), abs(py)
+                hi = max(qx, qy)
+                a = 0.0
+                if hi > 0.0:
+                    z = min(qx, qy) / hi
+                    z2 = z * z
+                    a = z * (0.99997726 + z2 * (-0.33262347 + z2 * (0.19354346 + z2 * (
+                        -0.11643287 + z2 * (0.05265332 - z2 * 0.01172120)))))
+                    if qy > qx:
+                        a = 0.5 * math.pi - a
+                    if px < 0.0:
+                        a = math.pi - a
+                    if py < 0.0:
+                        a = -a
+                if end == 0:
+                    a0 = a
+                else:
+                    a1 = a
+            span = a1 - a0
+            if span > math.pi:
+                span -= 2.0 * math.pi
+            elif span < -math.pi:
+                span += 2.0 * math.pi
+            lo = min(a0, a0 + span) - th
+            k0 = (int(math.floor(lo / step)) - 1) % K
+            count = min(K, int(abs(span) / step) + 4)
+        wx, wy, vx, vy, tj = ax[j] - x, ay[j] - y, ex[j], ey[j], tn[i]
+        for m in range(count):
+            k = k0 + m  # one modulo per edge: an integer % costs a division per ray
+            if k >= K:
+                k -= K
+            best = out[k]
+            if best <= reach:
                 continue
-            t = tn[i] / denom
-            if t < 0.0 or t >= best:
+            # t = tj / denom and u = num / denom; 0 <= t < best and 0 <= u <= 1 are tested
+            # multiplied out, so that only a hit pays a division
+            denom = rx[k] * vy - ry[k] * vx
+            num = wx * ry[k] - wy * rx[k]
+            if denom > 0.0:
+                if tj < 0.0 or tj >= best * denom or num < 0.0 or num > denom:
+                    continue
+            elif denom < 0.0:
+                if tj > 0.0 or tj <= best * denom or num > 0.0 or num < denom:
+                    continue
+            else:
                 continue
-            u = ((ax[j] - x) * ry - (ay[j] - y) * rx) / denom
-            if u >= 0.0 and u <= 1.0:
-                best = t
-        out[k] = best
+            out[k] = tj / denom
     return out
-
-

@@ -2,11 +2,11 @@
 
 ``distance_field(world, goal_xy, radius, resolution)`` is the length of the shortest path
 to the goal for a disk of ``radius`` through free space, computed by Dijkstra's algorithm
-(``scipy.sparse.csgraph``) on the 16-connected grid (axis, diagonal and knight moves) of
-nodes whose clearance exceeds the radius; a move also needs the nodes beside its segment
-free, so paths do not cut obstacle corners. The goal is joined to the free corners of its
-grid cell by straight edges of their Euclidean length. Between nodes the field is
-interpolated bilinearly; where a cell has blocked corners it falls back to
+(compiled, with the floats of ``scipy.sparse.csgraph.dijkstra``) on the 16-connected grid
+(axis, diagonal and knight moves) of nodes whose clearance exceeds the radius; a move also
+needs the nodes beside its segment free, so paths do not cut obstacle corners. The goal is
+joined to the free corners of its grid cell by straight edges of their Euclidean length.
+Between nodes the field is interpolated bilinearly; where a cell has blocked corners it falls back to
 ``min over free corners (D(node) + |p - node|)``; ``np.inf`` marks unreachable points and
 points outside the bounds.
 
@@ -23,9 +23,11 @@ Accuracy (what a heuristic may assume):
   scale the field down and report what that gives up.
 
 The graph of a (world, radius, resolution) is cached on the world, and so are the grid
-distances from each node a goal has used (one Dijkstra run the first time, a few ms on a
-10 m x 10 m world at 0.1 m), so a new goal costs a minimum over four cached rows
-(:func:`distance_fields` builds many at once, for the vector env's resets).
+distances from each node a goal has used (one run of a compiled bucket-queue Dijkstra the
+first time, about 0.2 ms of CPU on a 10 m x 10 m world at 0.2 m), so a new goal costs at
+most four runs and then a minimum over four cached rows (:func:`distance_fields` builds
+many at once, for the vector env's resets; :func:`precompute_distance_rows` computes them
+all, about 0.4 s there).
 
 >>> from envs.worlds import make_world
 >>> f = distance_field(make_world("empty"), (9.0, 5.0))
@@ -40,18 +42,22 @@ from typing import Any
 
 import numpy as np
 from scipy.sparse import csr_matrix
-from scipy.sparse.csgraph import dijkstra
 
 from .checks import check_positive
 from .grid import clearance_grid
 from .jit import njit
 from .worlds import World
 
-__all__ = ["GRID_METRIC_FACTOR", "DistanceField", "distance_field", "distance_fields", "field_at_kernel"]
+__all__ = ["GRID_METRIC_FACTOR", "DistanceField", "distance_field", "distance_fields", "field_at_kernel",
+           "precompute_distance_rows"]
 
 #: Worst-case ratio of the 16-connected grid metric to the Euclidean one: halfway between
 #: the two move directions farthest apart, (1, 0) and (2, 1), atan(1/2) = 26.6 degrees.
 GRID_METRIC_FACTOR = 1.0 / math.cos(math.atan2(1, 2) / 2)
+
+#: Largest table of all free nodes' rows that a world's cache fills in once a quarter is used
+#: (a 10 m x 10 m world at 0.2 m: about 45 MB; at 0.1 m, 0.8 GB: never filled whole).
+_FULL_TABLE_BYTES = 64 * 2 ** 20
 
 # (offset, nodes beside the segment that must be free too)
 _MOVES = [
@@ -165,36 +171,135 @@ def _build_grid_graph(world: World, radius: float, resolution: float):
     r = np.concatenate(rows + [np.zeros(0, int)])
     c = np.concatenate(cols + [np.zeros(0, int)])
     w = np.concatenate(wts + [np.zeros(0)])
-    # CSR of the symmetric grid graph plus a virtual source node n (last row, 4 slots filled
-    # per goal) and 4 isolated dummy nodes n+1..n+4 that absorb unused slots: a new goal
-    # then only rewrites the last 4 entries instead of rebuilding the matrix.
     n = nx * ny
-    g = csr_matrix((np.concatenate([w, w]), (np.concatenate([r, c]), np.concatenate([c, r]))), shape=(n, n))
-    g.sort_indices()
-    graph = g
+    graph = csr_matrix((np.concatenate([w, w]), (np.concatenate([r, c]), np.concatenate([c, r]))), shape=(n, n))
     return xs, ys, free, graph
 
 
-def _node_rows(world: World, radius: float, resolution: float, nodes: np.ndarray) -> list[np.ndarray]:
-    """Single-source grid distances from each node (n,) rows, cached on the world (Dijkstra on a miss)."""
+class _RowStore:
+    """The grid distances from the nodes goals have used: row ``slot[k]`` of ``rows`` is node k's
+    (``-1``: not computed yet); ``rows`` doubles when full, so a world keeps only what it used."""
+
+    def __init__(self, n: int):
+        self.slot = np.full(n, -1, dtype=np.int64)
+        self.rows = np.empty((0, n))
+        self.count = 0
+
+    def ensure(self, graph, nodes: np.ndarray, free: np.ndarray) -> None:
+        """Compute (one Dijkstra run each) the rows of ``nodes`` not stored yet. Once a quarter
+        of the free nodes have rows, and the whole table fits in ``_FULL_TABLE_BYTES``, the
+        rest are computed too: a caller that used that many goals (an env's resets) keeps
+        drawing new ones, and each would otherwise cost up to four runs."""
+        missing = np.unique(nodes[self.slot[nodes] < 0])
+        if missing.size == 0:
+            return
+        n_free = int(np.count_nonzero(free))
+        if 4 * (self.count + missing.size) >= n_free and n_free * free.size * 8 <= _FULL_TABLE_BYTES:
+            missing = np.flatnonzero(free.ravel() & (self.slot < 0))
+        need = self.count + missing.size
+        if need > len(self.rows):
+            grown = np.empty((max(need, 2 * len(self.rows), 16), self.rows.shape[1]))
+            grown[:self.count] = self.rows[:self.count]
+            self.rows = grown
+        self.rows[self.count:need] = dijkstra_rows(graph.indptr, graph.indices, graph.data, missing)
+        self.slot[missing] = np.arange(self.count, need)
+        self.count = need
+
+
+def precompute_distance_rows(world: World, radius: float = 0.0, resolution: float = 0.1) -> None:
+    """Compute now the grid distances from every free node (one Dijkstra run each, kept on the
+    world): for callers that will need most of them soon, such as a vector env with many envs."""
     _, _, free, graph = _grid_graph(world, radius, resolution)
-    rows = world.cached(("distance_rows", float(radius), float(resolution)), dict)
-    missing = sorted({int(k) for k in nodes} - rows.keys())
-    if missing:
-        for k, row in zip(missing, dijkstra(graph, directed=True, indices=missing).reshape(len(missing), -1)):
-            rows[k] = row
-    return [rows[int(k)] for k in nodes]
+    _row_store(world, radius, resolution).ensure(graph, np.flatnonzero(free.ravel()), free)
+
+
+def _row_store(world: World, radius: float, resolution: float) -> _RowStore:
+    _, _, free, _ = _grid_graph(world, radius, resolution)
+    return world.cached(("distance_rows", float(radius), float(resolution)), lambda: _RowStore(free.size))
+
+
+@njit
+def _corner_minimum(rows, slot, node, w, out):
+    """out[m] = min over the free corners k of w[m, k] + rows[slot[node[m, k]]] (inf w: blocked)."""
+    for m in range(node.shape[0]):
+        o = out[m]
+        o[:] = np.inf
+        for k in range(node.shape[1]):
+            if w[m, k] < np.inf:
+                r = rows[slot[node[m, k]]]
+                wk = w[m, k]
+                for v in range(o.shape[0]):
+                    d = wk + r[v]
+                    if d < o[v]:
+                        o[v] = d
+
+
+@njit
+def dijkstra_rows(indptr, indices, data, sources):
+    """(len(sources), n) single-source shortest distances on a CSR graph with positive weights.
+
+    Dial's bucket queue instead of a heap: with buckets half the lightest edge wide, a
+    relaxation from a node lands at least one bucket later, so every node of the current
+    bucket is final and the buckets are a ring of ``ceil(2 w_max / w_min) + 2``. Each distance is
+    the least left-to-right sum over paths whatever the order of settling, so the floats
+    are ``scipy.sparse.csgraph.dijkstra``'s (tests), at a fraction of its cost on these grids."""
+    n = indptr.shape[0] - 1
+    out = np.full((sources.shape[0], n), np.inf)
+    if data.shape[0] == 0:
+        for r in range(sources.shape[0]):
+            out[r, sources[r]] = 0.0
+        return out
+    width = data.min() / 2.0
+    nb = int(math.ceil(data.max() / width)) + 2
+    head = np.empty(nb, dtype=np.int64)
+    # an edge relaxes at most once (when its tail settles): one entry per edge, plus the source
+    nxt = np.empty(data.shape[0] + 1, dtype=np.int64)
+    who = np.empty(data.shape[0] + 1, dtype=np.int64)
+    done = np.zeros(n, dtype=np.bool_)
+    for r in range(sources.shape[0]):
+        dist = out[r]
+        done[:] = False
+        head[:] = -1
+        s = sources[r]
+        dist[s] = 0.0
+        who[0], nxt[0], head[0], used, pending = s, -1, 0, 1, 1
+        b = 0
+        while pending:
+            slot = b % nb
+            e = head[slot]
+            head[slot] = -1
+            while e >= 0:
+                u = who[e]
+                e = nxt[e]
+                pending -= 1
+                if done[u]:
+                    continue
+                done[u] = True
+                du = dist[u]
+                for q in range(indptr[u], indptr[u + 1]):
+                    v = indices[q]
+                    nd = du + data[q]
+                    if nd < dist[v]:
+                        dist[v] = nd
+                        t = int(nd / width) % nb
+                        who[used], nxt[used] = v, head[t]
+                        head[t] = used
+                        used += 1
+                        pending += 1
+            b += 1
+    return out
 
 
 def distance_fields(world: World, goals_xy: Any, radius: float = 0.0, resolution: float = 0.1) -> np.ndarray:
     """(M, ny, nx) node grids of :func:`distance_field` for M goals (M, 2) at once (checked by the caller).
 
     A goal's field is ``min over the free corners c of its cell of |goal - c| + d(c, node)``
-    (a goal on a node gets 1e-12 for its own corner): the grid distances ``d(c, .)`` from
-    each corner node are computed once per world and kept, so a field for a new goal costs
-    four cached rows and a minimum (microseconds) instead of a Dijkstra run (a millisecond).
+    (Dijkstra's answer from a source joined to those corners, in one association): the grid
+    distances ``d(c, .)`` from each corner node are computed once per world and kept, so a
+    field for a goal whose corners were seen before costs a compiled minimum over four rows
+    (about 10 us at 51 x 51 nodes) instead of Dijkstra runs.
     """
-    xs, ys, free, _ = _grid_graph(world, radius, resolution)
+    xs, ys, free, graph = _grid_graph(world, radius, resolution)
     g = np.asarray(goals_xy, dtype=float).reshape(-1, 2)
     ny, nx = free.shape
     xmin, ymin = world.bounds[:2]
@@ -203,15 +308,12 @@ def distance_fields(world: World, goals_xy: Any, radius: float = 0.0, resolution
     ix = np.stack([ix0, np.minimum(ix0 + 1, nx - 1)] * 2, axis=1)                 # (M, 4) corners
     iy = np.repeat(np.stack([iy0, np.minimum(iy0 + 1, ny - 1)], axis=1), 2, axis=1)
     ok = free[iy, ix]
-    w = np.where(ok, np.maximum(np.hypot(xs[ix] - g[:, :1], ys[iy] - g[:, 1:]), 1e-12), np.inf)
+    w = np.where(ok, np.hypot(xs[ix] - g[:, :1], ys[iy] - g[:, 1:]), np.inf)
     node = iy * nx + ix
-    out = np.full((len(g), nx * ny), np.inf)
-    used = np.flatnonzero(ok.any(axis=1))
-    if used.size:
-        uniq, inv = np.unique(np.where(ok, node, -1)[used], return_inverse=True)
-        table = np.stack([np.full(nx * ny, np.inf)] + _node_rows(world, radius, resolution, uniq[uniq >= 0]))
-        idx = inv.reshape(len(used), 4) + (0 if uniq[0] < 0 else 1)  # row 0: blocked corners
-        out[used] = np.min(w[used][:, :, None] + table[idx], axis=1)
+    store = _row_store(world, radius, resolution)
+    store.ensure(graph, node[ok], free)
+    out = np.empty((len(g), nx * ny))
+    _corner_minimum(store.rows, store.slot, node, w, out)
     return out.reshape(len(g), ny, nx)
 
 

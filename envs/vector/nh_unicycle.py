@@ -8,8 +8,6 @@ from __future__ import annotations
 
 import inspect
 import math
-import os
-from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -18,18 +16,17 @@ from gymnasium.vector.utils import batch_space
 from ..angles import TWO_PI, wrap_pi_float
 from ..checks import check_int
 from ..collision import check_pose, collision_checker, sweep_substeps, swept_free
-from ..grid import component_labels
 from ..jit import njit
 from ..kinematics import action_velocities, arc_poses
 from ..lidar import lidar_tables
 from ..nh_observations import DictObservation, vector_observation_kernel
 from ..nh_unicycle import NHUnicycleEnv
-from ..potential import DistanceField, distance_fields, field_at_kernel
+from ..potential import DistanceField, distance_fields, field_at_kernel, precompute_distance_rows
 from ..worlds import World, make_world
 from .base import ArrayVectorEnv
+from .nh_pairs import draw_pairs
 
 __all__ = ["NHUnicycleVectorEnv"]
-
 
 
 @njit
@@ -39,10 +36,8 @@ def _wrap_pi(a):
     return w - TWO_PI if w > math.pi else (w + TWO_PI if w <= -math.pi else w)
 
 _TERMS = ("progress", "step", "goal", "collision")
-_CONNECT_RES = 0.1
 _FIELD_RES = 0.2
-_MIN_GOAL_DISTANCE = 3.0
-_BLOCK = 128
+_PRECOMPUTE_ENVS = 128
 
 
 @njit
@@ -51,7 +46,8 @@ def _step_kernel(lo, hi, reward, done, act, mask, continuous, controls, speed, t
                  prev, grid, gpar, gn, disk_r, av, an, bv, bn, bh, bk, bbox, bounds,
                  field, fpar, fn, want_obs, obs, seg, rays, max_range, starts, diag):
     """One step of envs ``lo:hi`` where ``mask`` (into ``reward``, ``done``); the single env's step,
-    statement for statement. Each env touches only its own rows: threads may split the range."""
+    statement for statement. Each env touches only its own rows, so blocks of envs may run
+    apart (the kernel releases the GIL)."""
     p0 = np.empty((1, 3))
     for i in range(lo, hi):
         if not mask[i]:
@@ -162,9 +158,11 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
     values (``{"start": (N, 3) array}``, ``{"world": ["maze", "forest", ...]}``). Starts and
     goals are drawn as the single env draws them (uniform over free poses with room for the
     circumscribed disk, goal >= 3 m away in the same conservative component), in batches of
-    candidates tested together. A reset costs microseconds, not a Dijkstra run: a goal's
-    field is a minimum over the cached grid distances from its cell's corners
-    (``envs.potential.distance_fields``, the same function the single env uses).
+    candidates tested together (``envs.vector.nh_pairs``). A goal's field is a compiled
+    minimum over the cached grid distances from its cell's corners
+    (``envs.potential.distance_fields``, the same function the single env uses); with 128
+    envs or more, the rows of every node are computed at a world's first reset (about 0.4 s
+    on a 10 m x 10 m world), since the goals of the first resets use most of them anyway.
 
     ## Random worlds
     ``world="random"`` draws, at every ``reset(seed=...)`` (and the first reset), a pool of
@@ -209,11 +207,8 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         self._margin, self._R = checker.margin, checker.R
         self._field_radius = max(0.0, e.footprint.inscribed_radius - _FIELD_RES * math.sqrt(2) - 1e-9)
         self._env_kwargs, self._renderer, self._reseeded = dict(env_kwargs), None, True
-        # one thread per core for blocks of at least _BLOCK envs (a thread start costs ~50 us)
-        self._threads = max(1, min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
-                                   else (os.cpu_count() or 1), self.num_envs // _BLOCK))
-        self._pool_exec: ThreadPoolExecutor | None = None
         self._slots: list[World] = []
+        self._precomputed: set[int] = set()
         self._pool: list[int] = []
         n = self.num_envs
         self._random = np.full(n, isinstance(env_kwargs.get("world"), str) and env_kwargs["world"] == "random")
@@ -301,7 +296,11 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
             checker = collision_checker(world, e.footprint)
             s = [None if starts[k] is None else check_pose(starts[k], "options['start']", checker, True) for k in sel]
             g = [None if goals[k] is None else check_pose(goals[k], "options['goal']", checker, need_head) for k in sel]
-            S, G = self._draw_pairs(world, checker, s, g)
+            if self.num_envs >= _PRECOMPUTE_ENVS and id(world) not in self._precomputed:  # slots keep worlds alive
+                # most goal cells' rows are needed within a few steps anyway: all at once
+                precompute_distance_rows(world, self._field_radius, _FIELD_RES)
+                self._precomputed.add(id(world))
+            S, G = draw_pairs(world, checker, s, g, self.np_random)
             rows = idx[sel]
             self._pose[rows], self._goal[rows], self._start[rows] = S, G, S
             f = distance_fields(world, G[:, :2], self._field_radius, _FIELD_RES)
@@ -327,65 +326,6 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
                 <= e.goal_tolerance[1]
         self._success[idx] = ok
 
-    def _draw_pairs(self, world: World, checker, starts: list, goals: list) -> tuple[np.ndarray, np.ndarray]:
-        """Start and goal poses (M, 3): the given ones, the others drawn as the single env draws them."""
-        m = len(starts)
-        S = np.array([np.zeros(3) if s is None else s for s in starts])
-        G = np.array([np.zeros(3) if g is None else g for g in goals])
-        have_s = np.array([s is not None for s in starts])
-        have_g = np.array([g is not None for g in goals])
-        R = self._R
-        labels = component_labels(world, R, _CONNECT_RES)
-        grid = checker.grid
-
-        def label(p):
-            fx, fy = (p[..., 0] - grid.x0) / grid.res, (p[..., 1] - grid.y0) / grid.res
-            ix = np.clip((fx + 0.5).astype(np.int64), 0, grid.nx - 1)
-            iy = np.clip((fy + 0.5).astype(np.int64), 0, grid.ny - 1)
-            lb = grid.values[iy, ix] - np.hypot(fx - ix, fy - iy) * grid.res
-            return np.where((fx >= -0.5) & (fy >= -0.5) & (lb > R), labels[iy, ix], 0), lb
-
-        drawn = np.zeros(m, dtype=bool)  # starts drawn here (redrawn when no partner turns up)
-        tries = np.zeros(m, dtype=np.int64)
-        need = R + _CONNECT_RES / 2
-        xmin, ymin, xmax, ymax = world.bounds
-        lo, hi = (xmin, ymin, -math.pi), (xmax, ymax, math.pi)
-        for _ in range(200):
-            todo = np.flatnonzero(~(have_s & have_g))
-            if todo.size == 0:
-                return S, G
-            k = 32
-            cand = self.np_random.uniform(lo, hi, size=(todo.size, k, 3))
-            lab, lb = label(cand)
-            good = (lb > need) & checker.poses_free(cand.reshape(-1, 3)).reshape(todo.size, k)
-            first = np.argmax(good, axis=1)
-            # an env missing both draws its start first, as the single env does, and its goal
-            # from the candidates after the start's (independent draws: the same law, one
-            # round of batched work fewer)
-            new = ~have_s[todo] & ~have_g[todo] & good.any(axis=1)
-            fresh = todo[new]
-            S[fresh], have_s[fresh], drawn[fresh], tries[fresh] = cand[new, first[new]], True, True, -1
-            # the partner of a fixed pose: open, 3 m away, in the fixed pose's component
-            part = np.flatnonzero(have_s[todo] != have_g[todo])
-            if part.size:
-                rows = todo[part]
-                fixed = np.where(have_s[rows, None], S[rows], G[rows])
-                flab, _ = label(fixed)
-                c = cand[part]
-                ok = good[part] & (lab[part] == flab[:, None]) & (flab[:, None] > 0) & (
-                    np.hypot(c[..., 0] - fixed[:, None, 0], c[..., 1] - fixed[:, None, 1]) >= _MIN_GOAL_DISTANCE)
-                ok &= ~new[part, None] | (np.arange(k) > first[part, None])
-                hit = ok.any(axis=1)
-                p = c[np.arange(len(part)), np.argmax(ok, axis=1)]
-                for have, arr, sel in ((have_g, G, have_s[rows] & hit), (have_s, S, have_g[rows] & hit)):
-                    arr[rows[sel]] = p[sel]
-                    have[rows[sel]] = True
-                tries[rows] += 1
-                stuck = rows[~hit & drawn[rows] & (tries[rows] >= 3)]  # the single env's 100 partner tries
-                have_s[stuck] = drawn[stuck] = False
-        raise ValueError(f"world: found no connected start and goal {_MIN_GOAL_DISTANCE} m apart "
-                         f"for this footprint in {world!r}")
-
     # ------------------------------------------------------------------ stepping
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         """Reset every env (see Resets); a seed also redraws the random-world pool."""
@@ -397,23 +337,13 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         n = self.num_envs
         act = np.ascontiguousarray(actions.reshape(n, -1))
         reward, done = np.zeros(n), np.zeros(n, dtype=bool)
-        args = (reward, done, act, mask, self.continuous, self._controls, e.speed, e.turn_rate, e.dt, self._margin, self._R,
-            e.footprint.is_disk, self._weights, self._tol, self._pose, self._goal, self._phi, self._last_mode,
+        args = (reward, done, act, mask, self.continuous, self._controls, e.speed, e.turn_rate, e.dt, self._margin,
+            self._R, e.footprint.is_disk, self._weights, self._tol, self._pose, self._goal, self._phi, self._last_mode,
             self._path, self._switches, self._steps, self._wid, self._terms, self._success, self._collision,
             self._prev, self._grid, self._gpar, self._gn, self._disk_r, self._av, self._an, self._bv, self._bn,
             self._bh, self._bk, self._bbox, self._bounds, self._field, self._fpar, self._fn, not self._dict_obs,
             self._obs, self._seg, self._rays, e.max_range, self._starts, self._diag)
-        # the kernel releases the GIL: contiguous blocks of envs step on the machine's cores
-        cuts = np.linspace(0, n, self._threads + 1).astype(int)
-        if self._threads == 1:
-            _step_kernel(0, n, *args)
-        else:
-            if self._pool_exec is None:
-                self._pool_exec = ThreadPoolExecutor(self._threads - 1, thread_name_prefix="nh-vector")
-            jobs = [self._pool_exec.submit(_step_kernel, a, b, *args) for a, b in zip(cuts[1:-1], cuts[2:])]
-            _step_kernel(cuts[0], cuts[1], *args)
-            for j in jobs:
-                j.result()
+        _step_kernel(0, n, *args)
         return reward, done
 
     def _observe(self, idx: np.ndarray):
@@ -467,6 +397,3 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None
-        if self._pool_exec is not None:
-            self._pool_exec.shutdown()
-            self._pool_exec = None
