@@ -20,14 +20,18 @@ from envs.parts import random_part
 
 def main() -> dict:
     results = {}
-    cart = best_of(cartpole_steps_per_second)
-    print(f"CartPole-v1                      {cart:10.0f} steps/s  (reference)")
+    cartpole = gym.make("CartPole-v1")
     for kw in (dict(), dict(action_type="discrete"), dict(mode="squeeze"), dict(part="random")):
         env = gym.make("PushOrient-v0", **kw)
-        sps = best_of(lambda: steps_per_second(env))
+        # interleaved, best of five each: the load on a shared machine drifts within seconds
+        cart = sps = 0.0
+        for _ in range(5):
+            cart = max(cart, steps_per_second(cartpole))
+            sps = max(sps, steps_per_second(env))
         name = "PushOrient-v0 " + (",".join(f"{k}={v}" for k, v in kw.items()) or "default")
-        print(f"{name:32s} {sps:10.0f} steps/s  ratio to CartPole {sps / cart:5.2f}  (goal >= 1.0)")
+        print(f"{name:32s} {sps:10.0f} steps/s  CartPole-v1 {cart:8.0f}  ratio {sps / cart:5.2f}  (goal >= 1.0)")
         results[name] = sps / cart
+    cart = best_of(cartpole_steps_per_second)
     rng = np.random.default_rng(0)
     for n in (6, 20, 60):
         parts = [random_part(rng, n_vertices=n) for _ in range(30)]

@@ -19,6 +19,9 @@ from envs.transfer import ORIENTATION_TOL, TransferFunction
 
 __all__ = ["Belief"]
 
+# Entries of a transfer function's push memo before it is emptied (see Belief.push).
+_MEMO_SIZE = 1 << 14
+
 
 @dataclass(frozen=True)
 class Belief:
@@ -58,13 +61,33 @@ class Belief:
 
     def orientation_list(self) -> list:
         """``orientations`` as a sorted list of floats (the whole circle: ``[]``)."""
-        if self.indices is None:
-            return []
-        a = self.alpha + math.pi
-        s = self.transfer.stable_angles
-        out = sorted([(a - s[j]) % TWO_PI for j in self.indices])
-        if out[-1] >= TWO_PI:  # float % can round a tiny negative up to 2*pi
-            out = sorted(x if x < TWO_PI else 0.0 for x in out)
+        return list(self._sorted)
+
+    # Views cached on the (immutable) belief, in its instance dict (a frozen dataclass forbids
+    # setattr, not that): env.step reads each of them once or twice. Not functools.cached_property:
+    # on Python 3.11 it takes a lock per first read, which cost a fifth of env.step.
+    @property
+    def _raw(self) -> tuple:
+        """``(alpha + pi - s_j) % 2*pi`` for ``j`` in ``indices``, in index order."""
+        d = self.__dict__
+        out = d.get("_raw_cache")
+        if out is None:
+            a = self.alpha + math.pi
+            s = self.transfer.stable_angles
+            out = d["_raw_cache"] = tuple([(a - s[j]) % TWO_PI for j in self.indices])
+        return out
+
+    @property
+    def _sorted(self) -> tuple:
+        d = self.__dict__
+        out = d.get("_sorted_cache")
+        if out is None:
+            if self.indices is None:
+                return ()
+            out = sorted(self._raw)
+            if out[-1] >= TWO_PI:  # float % can round a tiny negative up to 2*pi
+                out = sorted(x if x < TWO_PI else 0.0 for x in out)
+            out = d["_sorted_cache"] = tuple(out)
         return out
 
     def push(self, transfer: TransferFunction, alpha: float) -> "Belief":
@@ -73,11 +96,28 @@ class Belief:
             raise ValueError("transfer must be the function this belief was made with")
         alpha = float(alpha)
         F = self.transfer
+        # Beliefs are immutable, so equal pushes share one result with its cached views
+        # (orientations, mask bins): on a grid of push directions nearly every push after the
+        # first episodes is a dict hit. Bounded: continuous pushes never repeat.
+        memo = F.memo
+        key = (self.alpha, self.indices, alpha)
+        try:
+            out = memo.get(key)
+        except TypeError:  # indices given as a list: not memoised
+            out, key = None, None
+        if out is not None:
+            return out
         if self.indices is None:
             # every contact normal occurs, so every stable orientation is possible
-            return Belief(F, alpha, tuple(range(len(F.stable_angles))))
-        # theta_j = alpha0 + pi - s_j, so the contact normal is alpha - alpha0 + s_j
-        return Belief(F, alpha, F.next_indices(alpha - self.alpha, self.indices))
+            out = Belief(F, alpha, tuple(range(len(F.stable_angles))))
+        else:
+            # theta_j = alpha0 + pi - s_j, so the contact normal is alpha - alpha0 + s_j
+            out = Belief(F, alpha, F.next_indices(alpha - self.alpha, self.indices))
+        if key is not None:
+            if len(memo) >= _MEMO_SIZE:
+                memo.clear()
+            memo[key] = out
+        return out
 
     def _class_values(self) -> list:
         """Sorted orientations modulo the period, one per stable class, before merging."""
@@ -121,12 +161,9 @@ class Belief:
         """Every possible orientation is the same modulo the period (within the tolerance)."""
         if self.indices is None:
             return False
-        n = self.transfer.n_per_period
-        first = self.indices[0] % n
-        if all(j % n == first for j in self.indices):
-            return True
-        if self.transfer.classes_separated:
-            return False
+        one = self.transfer.one_class(self.indices)
+        if one or self.transfer.classes_separated:
+            return one
         # distinct classes can still be one orientation within the tolerance: then the gaps
         # between them leave a single gap of nearly a whole period
         p = self._class_values()
@@ -143,9 +180,13 @@ class Belief:
             m[:n_bins] = 1.0
             return m
         m[:n_bins] = 0.0
-        s = self.transfer.stable_angles
-        scale = n_bins / TWO_PI
-        a = self.alpha + math.pi
-        for j in self.indices:
-            m[int(((a - s[j]) % TWO_PI) * scale) % n_bins] = 1.0
+        by_n = self.__dict__.get("_bins_cache")  # resolution -> the set bins
+        if by_n is None:
+            by_n = self.__dict__["_bins_cache"] = {}
+        bins = by_n.get(n_bins)
+        if bins is None:
+            scale = n_bins / TWO_PI
+            bins = by_n[n_bins] = tuple({int(o * scale) % n_bins for o in self._raw})
+        for b in bins:
+            m[b] = 1.0
         return m

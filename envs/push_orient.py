@@ -16,6 +16,7 @@ import numpy as np
 
 from envs.angles import TWO_PI, wrap_2pi_float, wrap_pi_float
 from envs.belief import Belief
+from envs.candidate_obs import candidate_observation, candidate_observation_space, check_obs_type
 from envs.checks import check_choice, check_int
 from envs.orienting_task import (
     MAX_PUSHES,
@@ -84,7 +85,11 @@ class PushOrientEnv(PygameWindow, gym.Env):
     | ``0 .. n_bins-1``       | belief mask: 1 where a world orientation in ``[2*pi*b/n_bins, 2*pi*(b+1)/n_bins)`` is possible |
     | ``n_bins .. 2n_bins-1`` | the part's radius (push) or diameter (squeeze) function at part-frame angles ``2*pi*b/n_bins``, divided by its maximum |
 
-    The second half describes the part, so one policy can serve many parts.
+    The second half describes the part, so one policy can serve many parts. With
+    ``obs_type="candidates"`` (discrete actions) it is ``Box(0, 1, (n_angles * 3 * n_bins,))``,
+    ``n_angles`` rows flattened: row ``k`` describes the push along ``alpha_k`` in the part
+    frame (contact normals, their outcomes, the potential; ``envs.candidate_obs``), so
+    rotating the world by a grid step shifts the rows circularly.
 
     ## Rewards
 
@@ -138,6 +143,7 @@ class PushOrientEnv(PygameWindow, gym.Env):
     | ``action_type``    | ``"continuous"`` | ``"continuous"`` or ``"discrete"``                       |
     | ``n_angles``       | ``72``           | number of discrete push directions (>= 2)                |
     | ``n_bins``         | ``72``           | resolution of both halves of the observation (>= 2)      |
+    | ``obs_type``       | ``"belief"``     | ``"belief"`` or ``"candidates"`` (discrete actions only)  |
     | ``physics``        | ``"analytic"``   | ``"analytic"`` or ``"pymunk"``                           |
     | ``physics_kwargs`` | ``None``         | a dict of ``envs.push_physics.PushSimulator`` arguments; only with ``physics="pymunk"`` |
     | ``render_mode``    | ``None``         | ``"human"`` or ``"rgb_array"``                           |
@@ -163,6 +169,7 @@ class PushOrientEnv(PygameWindow, gym.Env):
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 4}
+    _simulator_keywords = staticmethod(_simulator_keywords)  # what physics_kwargs may set
 
     def __init__(
         self,
@@ -175,6 +182,7 @@ class PushOrientEnv(PygameWindow, gym.Env):
         physics: str = "analytic",
         physics_kwargs: dict | None = None,
         render_mode: str | None = None,
+        obs_type: str = "belief",
     ):
         self.mode = check_choice(mode, "mode", _MODES)
         self.action_type = check_choice(action_type, "action_type", _ACTION_TYPES)
@@ -195,7 +203,9 @@ class PushOrientEnv(PygameWindow, gym.Env):
         space = self.action_space
         self._action_low, self._action_high = ((float(space.low[0]), float(space.high[0])) if action_type == "continuous"
                                                else (int(space.start), int(space.start + space.n - 1)))
-        self.observation_space = belief_observation_space(self.n_bins)
+        self.obs_type = check_obs_type(obs_type, self.action_type)
+        self.observation_space = (candidate_observation_space(self.n_angles, self.n_bins) if obs_type == "candidates"
+                                  else belief_observation_space(self.n_bins))
 
         self.model: PartModel | None = None
         self.belief = None
@@ -224,7 +234,7 @@ class PushOrientEnv(PygameWindow, gym.Env):
             raise TypeError(f"physics_kwargs must be a dict or None, got {type(kwargs).__name__}")
         if kwargs and self.physics != "pymunk":
             raise ValueError(f"physics_kwargs is only used with physics='pymunk', got physics={self.physics!r}")
-        allowed = _simulator_keywords() if kwargs else ()
+        allowed = self._simulator_keywords() if kwargs else ()
         unknown = [k for k in kwargs if k not in allowed]
         if unknown:
             raise ValueError(f"physics_kwargs has unknown keys {sorted(map(repr, unknown))}; allowed: {allowed}")
@@ -297,7 +307,13 @@ class PushOrientEnv(PygameWindow, gym.Env):
     def _alpha(self, action) -> float:
         """The push direction of an action that the action space contains (after conversion
         to a number of its kind); else ``ValueError``. The bounds are the space's own, read
-        once (``Box.contains`` would cost a third of a step)."""
+        once: ``Box.contains`` would cost a third of a step, np.asarray a tenth (fast paths)."""
+        kind, low, high = type(action), self._action_low, self._action_high
+        if self.action_type == "discrete":
+            if (kind is int or kind is np.int64) and low <= action <= high:
+                return TWO_PI * int(action) / self.n_angles
+        elif kind is np.ndarray and action.dtype == np.float32 and action.shape == (1,) and low <= action[0] <= high:
+            return math.pi * action.item()
         try:
             a = np.asarray(action)
         except (TypeError, ValueError):  # ragged sequences
@@ -342,18 +358,15 @@ class PushOrientEnv(PygameWindow, gym.Env):
         return self._obs(), -1.0, terminated, False, info
 
     def _obs(self) -> np.ndarray:
+        if self.obs_type == "candidates":
+            return candidate_observation(self.belief, self.model, self.n_angles)
         return belief_observation(self.belief, self.model)
 
     def _info(self, success: bool = False) -> dict:
-        return {
-            "orientation": float(self.orientation),
-            "belief": belief_info(self.belief),
-            "period": float(self.transfer.period),
-            "pushes": int(self.pushes),
-            "is_success": bool(success),
-            "optimal_pushes": int(self.model.optimal_pushes),
-            "goldberg_pushes": int(self.model.goldberg_pushes),
-        }
+        m = self.model
+        return {"orientation": float(self.orientation), "belief": belief_info(self.belief),
+                "period": float(m.transfer.period), "pushes": int(self.pushes), "is_success": bool(success),
+                "optimal_pushes": int(m.optimal_pushes), "goldberg_pushes": int(m.goldberg_pushes)}
 
     # ------------------------------------------------------------------ rendering
 

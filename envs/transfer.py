@@ -155,6 +155,39 @@ class TransferFunction:
         i = np.minimum(np.maximum(np.searchsorted(uf, p, side="right") - 1, 0), M - 1)
         return (i + c) % M
 
+    @cached_property
+    def memo(self) -> dict:
+        """Scratch space of ``envs.belief.Belief.push``: pushes already made from this function."""
+        return {}
+
+    @cached_property
+    def _index_map(self) -> tuple:
+        # bisect_right(uf, p) -> the stable index of that step: step_index's clamp and offset
+        # folded into a table, so a push is a bisect and a lookup per possible orientation
+        uf, M, c = self._full_turn
+        return tuple((min(max(r - 1, 0), M - 1) + c) % M for r in range(len(uf) + 1))
+
+    @cached_property
+    def _one_class(self) -> dict:
+        return {}
+
+    def one_class(self, indices: tuple) -> bool:
+        """All of ``indices`` (into ``stable``) in one class modulo the period (memoised: a
+        part has few reachable index sets)."""
+        memo = self._one_class
+        try:
+            out = memo.get(indices)
+        except TypeError:  # a list: not memoised
+            memo, out = None, None
+        if out is None:
+            n = len(self.step_values)
+            out = len({j % n for j in indices}) == 1
+            if memo is not None:
+                if len(memo) >= 1 << 14:
+                    memo.clear()
+                memo[indices] = out
+        return out
+
     def next_indices(self, shift: float, indices) -> tuple:
         """Sorted distinct ``step_index(shift + stable[j])`` for ``j`` in ``indices``.
 
@@ -162,16 +195,13 @@ class TransferFunction:
         normal ``shift + stable[j]`` for the next push along ``alpha + shift``: this is one push
         of a belief (``envs.belief.Belief.push``), the env's hot loop, so it is inlined here.
         """
-        uf, M, c = self._full_turn
+        uf = self._full_turn[0]
+        imap = self._index_map
         s = self.stable_angles
         u0 = uf[0]
         base = shift - u0
         right = bisect.bisect_right
-        new = set()
-        for j in indices:
-            i = right(uf, (base + s[j]) % TWO_PI + u0) - 1
-            new.add((min(max(i, 0), M - 1) + c) % M)
-        return tuple(sorted(new))
+        return tuple(sorted({imap[right(uf, (base + s[j]) % TWO_PI + u0)] for j in indices}))
 
     def windows(self, tau: float) -> list:
         """Goldberg's windows: for each step ``k`` of one period, ``(k, j, start, end)`` with

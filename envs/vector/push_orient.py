@@ -3,8 +3,9 @@
 ``gym.make_vec("PushOrient-v0", num_envs=1024)`` builds :class:`PushOrientVectorEnv` (the
 registration's ``vector_entry_point``) with every kwarg of ``envs.push_orient.PushOrientEnv``.
 One ``step`` is one compiled pass over all envs (``envs.vector.push_orient_kernels``), the
-single env's arithmetic operation for operation, so from the same part, start orientation
-and actions the observations, rewards, flags and infos equal the single env's.
+single env's arithmetic operation for operation, then the observation (numpy fills, the
+belief's bins by a kernel) and the infos (one kernel pass), so from the same part, start
+orientation and actions the observations, rewards, flags and infos equal the single env's.
 
 ## Random parts: a pool
 
@@ -65,7 +66,7 @@ from ..checks import check_int
 from ..orienting_task import PartModel, draw_part_model, grid_optimum, is_random_part, resolve_part
 from ..push_orient import PushOrientEnv
 from .base import ArrayVectorEnv
-from .push_orient_kernels import candidate_rows, observe_rows, push_all
+from .push_orient_kernels import candidate_rows, gather_infos, mask_bins, push_all
 
 __all__ = ["PushOrientVectorEnv"]
 
@@ -172,6 +173,8 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         self._pushes = np.zeros(n, dtype=np.int64)
         self._term = np.zeros(n, dtype=bool)
         self._obs = np.zeros((n, *ref.observation_space.shape), dtype=np.float32)
+        self._blank = np.zeros((n, 2 * ref.n_bins), dtype=np.float32)  # each env's potential, a zero mask
+        self._blank_stale = True  # a fixed part's blank rows are written once, unless options change parts
         self._belief = np.full((n, self._tables.width), np.nan)  # info["belief"], kept up to date
 
     # ------------------------------------------------------------------ parts
@@ -285,6 +288,11 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         self._alpha[idx] = 0.0
         self._pushes[idx] = 0
         self._term[idx] = False
+        parts_given = "part" in options or "com" in options
+        if self._obs_type != "candidates" and (self._random or self._blank_stale or parts_given):
+            self._blank[idx, self._ref.n_bins:] = self._tables.pot[self._rows[idx]]
+            # stale while some env's row may still hold an option's part
+            self._blank_stale = parts_given or (self._blank_stale and len(idx) < self.num_envs)
 
     def _step_envs(self, actions: np.ndarray, mask: np.ndarray):
         if self._discrete:
@@ -292,35 +300,56 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         else:
             alpha = math.pi * actions.reshape(self.num_envs).astype(np.float64)
         t = self._tables
-        candidates = self._obs_type == "candidates"
-        # the belief observation's mask is written in the same pass (its potential half stays)
         push_all(alpha, mask, self._rows, self._theta, self._alpha, self._full, self._bel, self._pushes, self._term,
-                 self._belief, self._obs.reshape(self.num_envs, -1), not candidates,
-                 t.uf, t.Ms, t.cs, t.stable, t.us, t.ns, t.svs, t.periods, t.separated)
-        if candidates:
+                 self._belief, t.uf, t.Ms, t.cs, t.stable, t.us, t.ns, t.svs, t.periods, t.separated)
+        if self._obs_type == "candidates":
             self._write_obs(np.flatnonzero(mask))
         return np.full(self.num_envs, -1.0), self._term.copy()
 
     def _write_obs(self, idx: np.ndarray) -> None:
+        """The candidates observation of envs ``idx`` into the kept buffer."""
         t = self._tables
-        if self._obs_type == "candidates":
-            candidate_rows(idx, self._rows, self._alpha, self._full, self._bel, t.uf, t.Ms, t.cs, t.stable, t.pot,
-                           self._ref.n_angles, self._obs)
-        else:
-            observe_rows(idx, self._rows, self._alpha, self._full, self._bel, t.Ms, t.stable, t.pot, self._obs)
+        candidate_rows(idx, self._rows, self._alpha, self._full, self._bel, t.uf, t.Ms, t.cs, t.stable, t.pot,
+                       self._ref.n_angles, self._obs.reshape(self.num_envs, self._ref.n_angles, -1))
 
     def _observe(self, idx: np.ndarray):
-        if len(idx):
-            self._write_obs(np.asarray(idx, dtype=np.int64))
-        return self._obs.copy()
+        if self._obs_type == "candidates":
+            if len(idx):
+                self._write_obs(np.asarray(idx, dtype=np.int64))
+            return self._obs.copy()
+        # A copy of each env's blank row (numpy's memcpy) and only the set bins written by the
+        # kernel: at 1024 envs ~3x faster than numba's row loops writing whole rows, and than
+        # updating a kept buffer's bins in place plus a copy (benchmarks/bench_vector.py).
+        t = self._tables
+        obs = self._blank.copy()
+        mask_bins(self._alpha, self._full, self._bel, self._rows, t.Ms, t.stable, obs)
+        return obs
+
+    def _check_actions(self, actions: Any) -> np.ndarray:
+        """The base's check (``action_space.contains`` after conversion to its dtype), with the
+        bounds read as two reductions: ``Box.contains`` costs 30 us at 1024 envs."""
+        space = self.action_space
+        try:
+            arr = np.asarray(actions, dtype=space.dtype)
+        except (TypeError, ValueError, OverflowError):
+            arr = None
+        if arr is not None and arr.shape == space.shape and arr.size:
+            lo, hi = arr.min(), arr.max()  # NaN fails both tests below
+            if self._discrete and 0 <= lo and hi < self._ref.n_angles:
+                return arr
+            if not self._discrete and -1.0 <= lo and hi <= 1.0:
+                return arr
+        raise ValueError(f"actions: expected an element of {space}, got {actions!r}")
 
     def _infos(self) -> dict:
-        t, rows, n = self._tables, self._rows, self.num_envs
-        pushed = self._pushes > 0
-        info = {"orientation": self._theta.copy(), "belief": self._belief.copy(), "period": t.periods[rows],
+        t, n = self._tables, self.num_envs
+        period, optimal, goldberg, alpha = np.empty(n), np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n)
+        pushed = np.empty(n, dtype=bool)
+        gather_infos(self._rows, self._pushes, self._alpha, t.periods, t.optimal, t.goldberg,
+                     period, optimal, goldberg, alpha, pushed)
+        info = {"orientation": self._theta.copy(), "belief": self._belief.copy(), "period": period,
                 "pushes": self._pushes.copy(), "is_success": self._term.copy(),
-                "optimal_pushes": t.optimal[rows], "goldberg_pushes": t.goldberg[rows],
-                "alpha": np.where(pushed, self._alpha, np.nan)}
+                "optimal_pushes": optimal, "goldberg_pushes": goldberg, "alpha": alpha}
         every = np.ones(n, dtype=bool)
         for key in list(info):
             info[f"_{key}"] = pushed if key == "alpha" else every

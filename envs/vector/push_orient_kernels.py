@@ -20,13 +20,20 @@ from envs.angles import TWO_PI
 from envs.jit import njit
 from envs.transfer import ORIENTATION_TOL
 
-__all__ = ["push_all", "observe_rows", "candidate_rows"]
+__all__ = ["push_all", "mask_bins", "candidate_rows", "gather_infos"]
 
 
 @njit
 def _bisect_right(a, r, n, x):
-    """``bisect.bisect_right(a[r, :n], x)`` (row ``r`` read in place: a view per call costs
-    reference counting, more than the search)."""
+    """``bisect.bisect_right(a[r, :n], x)`` for a sorted row and a number ``x`` (row ``r``
+    read in place: a view per call costs reference counting, more than the search). Up to 16
+    points it counts the points ``<= x`` without branches: a binary search's branches are
+    mispredicted on random pushes, and that made the belief push 40% of the step kernel."""
+    if n <= 16:
+        k = 0
+        for i in range(n):
+            k += a[r, i] <= x
+        return k
     lo, hi = 0, n
     while lo < hi:
         mid = (lo + hi) // 2
@@ -51,13 +58,22 @@ def _mod_2pi(x):
 
 
 @njit
+def _bin(o, scale, n_bins):
+    """``int(o * scale) % n_bins`` for ``0 <= o <= 2*pi`` (the product is at most ``n_bins``
+    after rounding), without the integer division."""
+    b = int(o * scale)
+    return b - n_bins if b >= n_bins else b
+
+
+@njit
 def _full_turn_index(uf, m, M, c, phi):
     """``TransferFunction.step_index`` of table row ``uf[m]`` (``M + 1`` used), ``c``."""
     u0 = uf[m, 0]
     p = _mod_2pi(phi - u0) + u0
     i = _bisect_right(uf, m, M + 1, p) - 1
     i = 0 if i < 0 else (M - 1 if i >= M else i)
-    return (i + c) % M
+    i += c  # (i + c) % M without an integer division (0 <= i < M, c in {0, 1})
+    return i - M if i >= M else i
 
 
 @njit
@@ -85,14 +101,15 @@ def _oriented(bel, e, M, n, stable, m, a, T):
 
 
 @njit
-def push_all(alpha, mask, rows, theta, alpha_prev, full, bel, pushes, terminated, belief, obs, write_mask,
+def push_all(alpha, mask, rows, theta, alpha_prev, full, bel, pushes, terminated, belief,
              uf, Ms, cs, stable, us, ns, svs, periods, separated):
     """Push every env ``e`` with ``mask[e]`` along ``alpha[e]``: orientation, belief, count,
-    termination, ``info["belief"]`` rows and (``write_mask``) the observation's belief mask
-    updated in place (``envs.push_orient.PushOrientEnv.step``)."""
+    termination and ``info["belief"]`` rows updated in place
+    (``envs.push_orient.PushOrientEnv.step``). The observation is written afterwards into a
+    fresh array (``mask_bins``): updating a kept buffer's bins here, in place, then copying it
+    cost more than this whole kernel at 1024 envs (scattered writes into 590 kB)."""
     new = np.zeros(bel.shape[1], dtype=np.bool_)
-    n_bins = obs.shape[1] // 2
-    scale = n_bins / TWO_PI
+    tmp = np.empty(bel.shape[1])
     width = belief.shape[1]
     for e in range(len(alpha)):
         if not mask[e]:
@@ -125,43 +142,41 @@ def push_all(alpha, mask, rows, theta, alpha_prev, full, bel, pushes, terminated
             for j in range(M):
                 if bel[e, j]:
                     i = _bisect_right(uf, m, M + 1, _mod_2pi((shift - uf0) + stable[m, j]) + uf0) - 1
-                    i = 0 if i < 0 else (M - 1 if i >= M else i)
-                    new[(i + c) % M] = True
+                    i = (0 if i < 0 else (M - 1 if i >= M else i)) + c
+                    new[i - M if i >= M else i] = True  # (i + c) % M: integer divisions were a third of this kernel
             for j in range(M):
                 bel[e, j] = new[j]
         alpha_prev[e] = al
         pushes[e] += 1
         a = al + math.pi
         # Belief.is_oriented: one stable class, or (classes within the tolerance) the slow test
-        first, same = -1, True
-        for j in range(M):
+        first, same, r = -1, True, 0
+        for j in range(M):  # r = j % n, counted
             if bel[e, j]:
                 if first < 0:
-                    first = j % n
-                elif j % n != first:
+                    first = r
+                elif r != first:
                     same = False
                     break
+            r = 0 if r + 1 == n else r + 1
         terminated[e] = same or (not separated[m] and _oriented(bel, e, M, n, stable, m, a, T))
-        # Belief.orientation_list and Belief.mask: the same orientations
-        if write_mask:
-            if was_full:
-                for b in range(n_bins):
-                    obs[e, b] = 0.0
-            else:  # clear only the bins the last belief set (its orientations are in belief[e])
-                for i in range(width):
-                    o = belief[e, i]
-                    if o != o:
-                        break
-                    obs[e, int(o * scale) % n_bins] = 0.0
-        kk = 0
-        for j in range(M):
+        # Belief.orientation_list; a - stable[j] grows as j falls, so in that order the values
+        # rise but for one wrap (a - stable[j] spans less than 2*pi)
+        kk, w = 0, 0
+        for j in range(M - 1, -1, -1):
             if bel[e, j]:
                 o = _mod_2pi(a - stable[m, j])
-                belief[e, kk] = o
+                if kk and o < tmp[kk - 1]:
+                    w = kk
+                tmp[kk] = o
                 kk += 1
-                if write_mask:
-                    obs[e, int(o * scale) % n_bins] = 1.0
-        _insertion_sort(belief, e, kk)
+        # rotated at the wrap, the row is sorted (checked: rounding could leave a tie unsorted)
+        for i in range(kk):
+            belief[e, i] = tmp[w + i] if w + i < kk else tmp[w + i - kk]
+        for i in range(1, kk):
+            if belief[e, i] < belief[e, i - 1]:
+                _insertion_sort(belief, e, kk)
+                break
         if belief[e, kk - 1] >= TWO_PI:  # float % can round a tiny negative up to 2*pi
             for i in range(kk):
                 if belief[e, i] >= TWO_PI:
@@ -184,24 +199,35 @@ def _insertion_sort(a, r, k):
 
 
 @njit
-def observe_rows(idx, rows, alpha_prev, full, bel, Ms, stable, pot, obs):
-    """``belief_observation`` of envs ``idx`` into their rows of ``obs``."""
-    n_bins = pot.shape[1]
+def mask_bins(alpha_prev, full, bel, rows, Ms, stable, obs):
+    """The set bins of ``Belief.mask`` into ``obs[:, :n_bins]``, which must be zero (a full
+    belief: every bin)."""
+    n_bins = obs.shape[1] // 2
     scale = n_bins / TWO_PI
-    for e in idx:
-        m = rows[e]
-        for b in range(n_bins):
-            obs[e, n_bins + b] = pot[m, b]
+    for e in range(len(rows)):
         if full[e]:
             for b in range(n_bins):
                 obs[e, b] = 1.0
             continue
-        for b in range(n_bins):
-            obs[e, b] = 0.0
+        m = rows[e]
         a = alpha_prev[e] + math.pi
         for j in range(Ms[m]):
             if bel[e, j]:
-                obs[e, int(_mod_2pi(a - stable[m, j]) * scale) % n_bins] = 1.0
+                obs[e, _bin(_mod_2pi(a - stable[m, j]), scale, n_bins)] = 1.0
+
+
+@njit
+def gather_infos(rows, pushes, alpha_prev, periods, optimal, goldberg, period_out, optimal_out, goldberg_out,
+                 alpha_out, pushed_out):
+    """The per-part and per-push infos of every env in one pass (numpy's fancy indexing and
+    ``np.where`` took five passes): ``alpha`` NaN and ``pushed`` False before a first push."""
+    for e in range(len(rows)):
+        m = rows[e]
+        period_out[e] = periods[m]
+        optimal_out[e] = optimal[m]
+        goldberg_out[e] = goldberg[m]
+        pushed_out[e] = pushes[e] > 0
+        alpha_out[e] = alpha_prev[e] if pushes[e] > 0 else np.nan
 
 
 @njit
