@@ -144,12 +144,12 @@ def belief_observation_space(n_bins: int) -> spaces.Box:
     return spaces.Box(0.0, 1.0, shape=(2 * n_bins,), dtype=np.float32)
 
 
-def belief_observation(belief: Belief, model: PartModel) -> np.ndarray:
+def belief_observation(belief: Belief, model: PartModel, extra: int = 0) -> np.ndarray:
     """The observation: ``belief.mask`` over ``n_bins`` world orientations, then
-    ``model.potential_obs``."""
+    ``model.potential_obs``, then ``extra`` zeros for the env's own entries."""
     n = len(model.potential_obs)
-    obs = np.empty(2 * n, dtype=np.float32)
-    obs[n:] = model.potential_obs
+    obs = np.zeros(2 * n + extra, dtype=np.float32) if extra else np.empty(2 * n, dtype=np.float32)
+    obs[n:2 * n] = model.potential_obs
     belief.mask(n, out=obs)
     return obs
 
