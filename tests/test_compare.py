@@ -109,7 +109,7 @@ def test_sampled_ppo_repeats_episode_by_episode(tiny_agent):
 def test_make_policy_bad_specs(tmp_path):
     env = gym.make("PushOrient-v0")
     with pytest.raises(ValueError, match="unknown policy"):
-        make_policy("greedy", env)
+        make_policy("greedy=3", env)
     with pytest.raises(FileNotFoundError, match="no model"):
         make_policy(f"ppo={tmp_path / 'missing'}", env)
     assert type(oracle_for(env)).__name__ == "GoldbergPolicy"
@@ -203,7 +203,7 @@ def test_shipped_agent_loads_and_beats_random(name):
 @pytest.mark.parametrize("argv, message", [
     (["--env", "NoSuchEnv-v0"], "unknown environment id"),
     (["--env", "PushOrient-v0", "--policies", "oracle,ppo=/no/such/model"], "no model"),
-    (["--env", "PushOrient-v0", "--policies", "oracle,greedy"], "unknown policy"),
+    (["--env", "PushOrient-v0", "--policies", "oracle,greedy=3"], "unknown policy"),
     (["--env", "PushOrient-v0", "--env-kwargs", "part"], "--env-kwargs"),
     (["--env", "PushOrient-v0", "--env-kwargs", "part=blob"], "part"),
     (["--env", "PushOrient-v0", "--episodes", "0"], "--episodes"),

@@ -137,7 +137,7 @@ def test_hyperparams_file_entries_are_valid_ppo_arguments():
         assert entry["n_steps"] * entry["n_envs"] % entry["batch_size"] == 0, key
         if env_id == "PushOrient-v0":
             env = gym.make(env_id, **entry["env_kwargs"])
-            PPO(entry["policy"], env, device="cpu", n_steps=entry["n_steps"], **{
+            PPO(hyperparameters.policy_class(entry), env, device="cpu", n_steps=entry["n_steps"], **{
                 k: v for k, v in kw.items() if k not in ("n_steps", "batch_size")})
             env.close()
 

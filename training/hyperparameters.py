@@ -14,6 +14,9 @@ entries this project writes:
 - ``ppo_kwargs(entry)``: the PPO constructor arguments: ``lin_X`` schedules (X at the start
   of training, falling linearly to 0) for ``learning_rate``, ``clip_range`` and
   ``clip_range_vf``, and ``policy_kwargs`` strings evaluated.
+- ``policy_class(entry)``: the ``policy``: an SB3 alias (``'MlpPolicy'``) as it is, a
+  ``"module:Class"`` string imported (a custom policy such as
+  ``training.direction_policy:CandidatePolicy``).
 - ``normalize_kwargs(entry)``: ``VecNormalize`` kwargs (``normalize: true`` or a
   ``"dict(...)"`` string), or None.
 - ``jsonable(obj)``: an entry with its schedules as ``"lin_X"`` again, for ``config.json``.
@@ -44,7 +47,7 @@ import yaml
 from envs.cli import canonical_env_id
 
 __all__ = ["DEFAULT_HYPERPARAMS", "RUN_KEYS", "SCHEDULED", "FEATURE_EXTRACTORS", "load_hyperparams",
-           "linear_schedule", "ppo_kwargs", "normalize_kwargs", "evaluate_expression", "jsonable"]
+           "linear_schedule", "ppo_kwargs", "policy_class", "normalize_kwargs", "evaluate_expression", "jsonable"]
 
 DEFAULT_HYPERPARAMS = Path(__file__).resolve().parent / "hyperparams" / "ppo.yml"
 
@@ -140,6 +143,16 @@ def ppo_kwargs(entry: dict) -> dict:
     if isinstance(kw.get("policy_kwargs"), str):
         kw["policy_kwargs"] = evaluate_expression(kw["policy_kwargs"])
     return kw
+
+
+def policy_class(entry: dict):
+    """The entry's ``policy`` for PPO: an alias string, or the class a ``"module:Class"`` names."""
+    policy = entry.get("policy", "MlpPolicy")
+    if isinstance(policy, str) and ":" in policy:
+        from baselines.policies import load_attr
+
+        return load_attr(policy, "hyperparams: policy")
+    return policy
 
 
 def normalize_kwargs(entry: dict) -> dict | None:

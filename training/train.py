@@ -70,6 +70,7 @@ from training.hyperparameters import (
     jsonable,
     load_hyperparams,
     normalize_kwargs,
+    policy_class,
     ppo_kwargs,
 )
 
@@ -272,11 +273,7 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         model = PPO.load(str(out / "model.zip"), env=venv, tensorboard_log=tb_log, device="cpu")
         model.set_random_seed(args.seed + int(model.num_timesteps))
     else:
-        policy = entry.get("policy", "MlpPolicy")
-        if isinstance(policy, str) and ":" in policy:  # a custom class, "module:Class"
-            from baselines.policies import load_attr
-
-            policy = load_attr(policy, "hyperparams: policy")
+        policy = policy_class(entry)
         model = PPO(policy, venv, seed=args.seed, verbose=0 if args.quiet else 1, tensorboard_log=tb_log,
                     device="cpu", **kw)
         if init is not None:
