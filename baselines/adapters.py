@@ -42,6 +42,7 @@ __all__ = ["ADAPTERS", "EnvAdapter", "adapter_for", "length_note"]
 ADAPTERS = {
     "PushOrient-v0": "baselines.push_orient_report:PushOrientAdapter",
     "NHUnicycle-v0": "baselines.nh_unicycle_report:NHUnicycleAdapter",
+    "FenceOrient-v0": "baselines.fence_report:FenceOrientAdapter",
 }
 
 

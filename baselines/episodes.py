@@ -37,7 +37,9 @@ GIF_FRAMES = 25
 
 
 def obs_key(obs) -> str:
-    """A hash of an observation (as float32 bytes)."""
+    """A hash of an observation (as float32 bytes; a dict's values in key order)."""
+    if isinstance(obs, dict):
+        obs = np.concatenate([np.ravel(obs[k]).astype(np.float32) for k in sorted(obs)])
     return hashlib.sha1(np.ascontiguousarray(obs, dtype=np.float32).tobytes()).hexdigest()
 
 

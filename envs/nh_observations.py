@@ -44,6 +44,8 @@ __all__ = ["OBS_TYPES", "DictObservation", "action_features", "vector_observatio
            "vector_observations", "vector_observation_space", "egocentric_samples"]
 
 OBS_TYPES = ("vector", "dict")
+#: Metres of the goal's fine-scale entries (robot-frame offset / NEAR_SCALE, clipped).
+NEAR_SCALE = 1.0
 #: Clearance (m) at which the proximity channel reaches 0; 1 inside an obstacle.
 PROXIMITY_RANGE = 1.0
 # the clearance grid the proximity channel reads (the collision checker's: already cached)
@@ -157,7 +159,7 @@ class DictObservation:
         action_type: "discrete" (previous action one-hot, 4) or "continuous" (2).
     """
 
-    def __init__(self, n_rays: int, max_range: float, grid_size: int = 24, grid_resolution: float = 0.2,
+    def __init__(self, n_rays: int, max_range: float, grid_size: int = 16, grid_resolution: float = 0.25,
                  action_type: str = "discrete"):
         self.n_rays = check_int(n_rays, "n_rays", minimum=1)
         self.max_range = check_positive(max_range, "max_range")
@@ -183,7 +185,7 @@ class DictObservation:
         return spaces.Dict({
             "grid": box(-1, 1, (2, s, s)),
             "lidar": box(0, 1, (self.n_rays,)),
-            "goal": box(-1, 1, (5,)),
+            "goal": box(-1, 1, (7,)),
             "odometry": box(-1, 1, (4,)),
             "prev_action": box(-1 if self.action_type == "continuous" else 0, 1,
                                (4 if self.action_type == "discrete" else 2,)),
@@ -233,7 +235,10 @@ class DictObservation:
         goal_body = _robot_frame(poses, goals)
         dist = np.hypot(goals[:, 0] - poses[:, 0], goals[:, 1] - poses[:, 1])
         herr = goals[:, 2] - poses[:, 2]
-        goal = np.concatenate([np.clip(goal_body / diag, -1, 1), np.cos(herr)[:, None], np.sin(herr)[:, None],
+        # the goal at two scales: the world's, and NEAR_SCALE metres, which resolves the last
+        # few tenths of a metre (a diagonal's fraction does not: agents circled the goal)
+        goal = np.concatenate([np.clip(goal_body / diag, -1, 1), np.clip(goal_body / NEAR_SCALE, -1, 1),
+                               np.cos(herr)[:, None], np.sin(herr)[:, None],
                                np.minimum(dist / diag, 1.0)[:, None]], axis=1)
         moved = _robot_frame(starts, poses)  # where the robot is, in its start frame
         turned = poses[:, 2] - starts[:, 2]

@@ -84,7 +84,7 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
     | Key         | Shape    | Observation                                                  | Min | Max |
     |-------------|----------|--------------------------------------------------------------|-----|-----|
     | grid        | (2,S,S)  | cell (i, j) at body ((i - (S-1)/2) c, (j - (S-1)/2) c): [0] obstacle proximity 1 - min(clearance / 1 m, 1); [1] (D(cell) - D(robot)) / (S c / sqrt 2), clipped, 1 where unreachable | -1 | 1 |
-    | goal        | (5,)     | goal x, y in the robot frame / diagonal; cos, sin heading error; distance / diagonal | -1 | 1 |
+    | goal        | (7,)     | goal x, y in the robot frame / diagonal, then / 1 m (clipped); cos, sin heading error; distance / diagonal | -1 | 1 |
     | odometry    | (4,)     | the pose in the start pose's frame: x, y / diagonal; cos, sin of theta - theta_start | -1 | 1 |
     | prev_action | (4,)/(2,)| the last action, one-hot (discrete) or (a0, a1); zeros after reset | -1 | 1 |
     | field       | (3,)     | cos, sin (robot frame) of the field's steepest descent on a 0.3 m ring (0, 0 if none); D / (2 diagonal) | -1 | 1 |
@@ -153,7 +153,7 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
     | n_rays, max_range | 32, 4.0             | lidar rays (1 .. ``MAX_RAYS``) and their range (m) |
     | goal_tolerance    | (0.2, radians(15))  | (position m, heading rad or None)                |
     | progress_reward, step_cost, goal_bonus, collision_penalty | 1.0, 0.01, 10.0, 10.0 | reward weights (>= 0), see Rewards |
-    | obs_type, grid_size, grid_resolution | "vector", 24, 0.2 | "vector" or "dict" (see Observation Space) |
+    | obs_type, grid_size, grid_resolution | "vector", 16, 0.25 | "vector" or "dict" (see Observation Space) |
     | render_mode       | None                | None, "human" or "rgb_array"                     |
 
     ## Version History
@@ -166,8 +166,8 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
                  speed: float = 2.0, turn_rate: float = math.pi / 2, dt: float = 0.1, n_rays: int = 32,
                  max_range: float = 4.0, goal_tolerance: Any = (0.2, math.radians(15)),
                  progress_reward: float = 1.0, step_cost: float = 0.01, goal_bonus: float = 10.0,
-                 collision_penalty: float = 10.0, obs_type: str = "vector", grid_size: int = 24,
-                 grid_resolution: float = 0.2, render_mode: str | None = None):
+                 collision_penalty: float = 10.0, obs_type: str = "vector", grid_size: int = 16,
+                 grid_resolution: float = 0.25, render_mode: str | None = None):
         if render_mode is not None and (not isinstance(render_mode, str)
                                         or render_mode not in self.metadata["render_modes"]):
             raise ValueError(f"render_mode: must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")

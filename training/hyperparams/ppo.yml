@@ -139,6 +139,10 @@ PushOrient-v0/random-circular:
 # obstacle proximity and of the distance-to-goal field, lidar, goal, odometry, previous
 # action and the field's descent direction, through NHDictFeatures (training/features.py: a
 # small CNN on the grid). Every entry lies in [-1, 1], so only rewards are normalised.
+# Measured (500 held-out episodes, most probable actions): maze 92.8% at 1.39x NHP after 200k
+# random_dict + 250k maze_dict (--init-from); random worlds 77.6% at 1.53x after 600k. A goal
+# given only as a fraction of the diagonal left agents circling 0.3 m from it: hence the
+# goal's second, 1 m scale.
 NHUnicycle-v0/random_dict:
   env_kwargs:
     world: random
