@@ -2,12 +2,15 @@
 
 1. Goldberg's plans for a few named parts: printed, and drawn to ``OUT/goldberg_<part>.png``
    (radius function, push function, interval sequence).
-2. The Goldberg oracle rolled through ``PushOrient-v0`` from random starts.
-3. ``baselines.compare`` on both environments with the shipped PPO agents
-   (``training/pretrained/``) vs the oracle (Goldberg, NHP) vs random, on the same seeded
-   episodes: tables printed, ``results.json``/``table.md``/pictures under ``OUT/<agent>/``.
+2. The Goldberg oracle rolled through ``PushOrient-v0`` from random starts, and the fence
+   designs (``baselines.fences``) of the same parts beside Goldberg's plans.
+3. ``baselines.compare`` on the three environments with the shipped PPO agents
+   (``training/pretrained/``) vs the oracle (Goldberg, NHP, the fence design) vs the greedy
+   baseline vs random, on the same held-out seeded episodes (seeds from
+   ``baselines.protocol.HELDOUT_SEED_START``): tables printed,
+   ``results.json``/``table.md``/pictures under ``OUT/<agent>/``.
 
-Sized to finish within about 3 minutes on 2 cores (``--quick`` for fewer episodes). A
+Sized to finish within about 5 minutes on 2 cores (``--quick`` for fewer episodes). A
 missing piece (an agent not shipped, the NHUnicycle env or its planner not importable) is
 reported and skipped, never a crash.
 """
@@ -23,16 +26,23 @@ from pathlib import Path
 
 import numpy as np
 
+from baselines.protocol import HELDOUT_SEED_START
+
 PRETRAINED = Path(__file__).resolve().parent.parent / "training" / "pretrained"
 PARTS_SHOWN = ("square", "rectangle", "right-triangle", "pentagon", "L")
 
-# (title, env id, agents to compare together, episodes, quick episodes)
+# (title, env id, agents to compare together, episodes, quick episodes); the env kwargs are
+# the first agent's, so agents in one row share their env (and observation) settings
 COMPARISONS = (
     ("push_orient_pentagon", "PushOrient-v0",
      ("push_orient_pentagon", "push_orient_pentagon_s1", "push_orient_pentagon_s2"), 100, 20),
     ("push_orient_random", "PushOrient-v0", ("push_orient_random",), 100, 20),
+    ("push_orient_candidates", "PushOrient-v0", ("push_orient_candidates", "push_orient_candidates_dagger"), 100, 20),
+    ("fence_orient_pentagon", "FenceOrient-v0", ("fence_orient_pentagon",), 100, 20),
     ("nh_maze", "NHUnicycle-v0", ("nh_maze",), 20, 5),
     ("nh_random", "NHUnicycle-v0", ("nh_random",), 20, 5),
+    ("nh_maze_dict", "NHUnicycle-v0", ("nh_maze_dict", "nh_maze_dict_bc"), 20, 5),
+    ("nh_random_dict", "NHUnicycle-v0", ("nh_random_dict", "nh_random_dict_bc"), 20, 5),
 )
 
 
@@ -47,6 +57,18 @@ def show_plans(out: Path) -> None:
         print(f"  {name:15s} {len(p)} push(es), period {np.degrees(p.period):6.1f} deg; alpha (deg): {angles}")
         plot_plan(p, PARTS[name], str(out / f"goldberg_{name}.png"), title=f"{name} (push)")
     print(f"  figures: {out}/goldberg_<part>.png")
+
+
+def show_fences() -> None:
+    from baselines.fences import plan as fence_plan
+    from baselines.goldberg import plan
+    from envs.parts import PARTS
+
+    print("== Fence designs over a conveyor (fences at 5..85 deg, alternating sides) vs Goldberg's pushes")
+    for name in PARTS_SHOWN:
+        p = fence_plan(PARTS[name])
+        angles = ", ".join(f"{side[0]}{np.degrees(f):.1f}" for f, side in zip(p.fence_angles, p.sides))
+        print(f"  {name:15s} {len(p)} fence(s) (Goldberg: {len(plan(PARTS[name]))}); f (deg, l/r side): {angles}")
 
 
 def roll_oracle(episodes: int = 5) -> None:
@@ -79,10 +101,14 @@ def compare_one(title: str, env_id: str, agents, episodes: int, out: Path, gif: 
     if missing:
         print(f"  (not shipped, left out: {', '.join(missing)})")
     env_kwargs = dict(load_run_config(PRETRAINED / present[0]).get("env_kwargs") or {})
-    specs = ["oracle"] + [f"ppo={PRETRAINED / a}" for a in present] + ["random"]
+    from baselines.policies import POLICY_KINDS
+
+    greedy = ["greedy"] if "greedy" in POLICY_KINDS else []
+    specs = ["oracle"] + greedy + [f"ppo={PRETRAINED / a}" for a in present] + ["random"]
     print(f"== {title}: {env_id} {json.dumps(env_kwargs)}, {episodes} episodes")
     t0 = time.time()
-    results, records = run_comparison(env_id, env_kwargs, specs, episodes, seed=1000, progress=True, gif=gif)
+    results, records = run_comparison(env_id, env_kwargs, specs, episodes, seed=HELDOUT_SEED_START,
+                                      progress=True, gif=gif)
     print(markdown_table(results))
     written = write_outputs(out / title, results, records, env_kwargs, gif=gif)
     print(f"  wrote {len(written)} files under {out / title} ({time.time() - t0:.0f} s)")
@@ -114,6 +140,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.time()
     show_plans(out)
+    show_fences()
     roll_oracle()
     why_not = nh_available()
     failures = []
