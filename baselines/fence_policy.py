@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from baselines.fences import plan_for
+from baselines.policies import Policy
 from envs.belief import Belief
 from envs.fence_grid import other_side, push_direction, shortest_grid_design
 from envs.orienting_task import MAX_PUSHES
@@ -45,7 +46,7 @@ class FenceDesign:
         return len(self.actions)
 
 
-class FencePolicy:
+class FencePolicy(Policy):
     """Plays the shortest fence design in ``FenceOrient-v0``; never sees the orientation.
 
     ``reset(obs, info)`` designs for the env's current part, ``act(obs, info)`` returns the
@@ -89,8 +90,3 @@ class FencePolicy:
         a = actions[min(self._i, len(actions) - 1)]
         self._i += 1
         return a
-
-    def predict(self, obs, state=None, episode_start=None, deterministic=True):
-        if episode_start is not None and np.any(episode_start):
-            self.reset(obs)
-        return self.act(obs), None

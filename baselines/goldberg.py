@@ -52,11 +52,11 @@ from __future__ import annotations
 
 import argparse
 import math
-from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from baselines.policies import Policy
 from envs.angles import TWO_PI, wrap_2pi
 from envs.belief import Belief
 from envs.optimal_plans import goldberg_widths, shortest_grid_plan
@@ -221,7 +221,7 @@ def grid_plan(F: TransferFunction, n_angles: int, max_pushes: int = 20) -> GridP
 # --------------------------------------------------------------------------- policy
 
 
-class GoldbergPolicy:
+class GoldbergPolicy(Policy):
     """Plays Goldberg's plan in ``PushOrient-v0`` (open loop: it never sees the orientation).
 
     ``reset(obs, info)`` plans for the env's current part (its public ``transfer``,
@@ -264,11 +264,6 @@ class GoldbergPolicy:
         a = self._actions[min(self._i, len(self._actions) - 1)]
         self._i += 1
         return a
-
-    def predict(self, obs, state=None, episode_start=None, deterministic=True):
-        if episode_start is not None and np.any(episode_start):
-            self.reset(obs)
-        return self.act(obs), None
 
 
 # --------------------------------------------------------------------------- CLI

@@ -43,7 +43,7 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["ORACLES", "POLICY_KINDS", "PolicyKind", "PPOPolicy", "RandomPolicy", "oracle_for", "make_policy",
+__all__ = ["ORACLES", "POLICY_KINDS", "PolicyKind", "Policy", "PPOPolicy", "RandomPolicy", "oracle_for", "make_policy",
            "parse_policy_spec", "policy_label", "policy_names", "load_run_config", "load_attr", "env_id_of"]
 
 # env id -> "module:Class" of its oracle planner policy.
@@ -52,6 +52,22 @@ ORACLES = {
     "NHUnicycle-v0": "baselines.nhp:NHPPolicy",
     "FenceOrient-v0": "baselines.fences:FencePolicy",
 }
+
+
+class Policy:
+    """The interface every policy here has: ``reset(obs, info)`` at an episode start,
+    ``act(obs, info)``, and SB3's ``predict`` built on the two (a new episode resets)."""
+
+    def reset(self, obs=None, info=None) -> None:
+        pass
+
+    def act(self, obs=None, info=None):
+        raise NotImplementedError
+
+    def predict(self, obs, state=None, episode_start=None, deterministic=True):
+        if episode_start is not None and np.any(episode_start):
+            self.reset(obs)
+        return self.act(obs), None
 
 
 def load_attr(path: str, what: str):

@@ -274,29 +274,11 @@ class FenceOrientEnv(PushOrientEnv):
 
     def fence_angle(self, action) -> float:
         """The angle of the fence an action places (``ValueError`` outside the action space)."""
-        lo, hi = self.angle_range
-        # the common cases first (a policy's int, a Box sample): the step's hot path
-        if isinstance(action, (int, np.integer)) and not isinstance(action, bool) and self.action_type == "discrete":
-            if 0 <= action < self.n_angles:
-                return self._grid_list[action]
-        elif type(action) is np.ndarray and action.shape == (1,) and action.dtype == np.float32 and \
-                self.action_type == "continuous" and -1.0 <= action[0] <= 1.0:
-            return lo + (float(action[0]) + 1.0) / 2.0 * (hi - lo)
-        try:
-            a = np.asarray(action)
-        except (TypeError, ValueError):  # ragged sequences
-            a = None
+        value = self.action_value(action)
         if self.action_type == "discrete":
-            if a is not None and a.size == 1 and a.dtype.kind in "iu":
-                k = int(a.reshape(-1)[0])
-                if 0 <= k < self.n_angles:
-                    return float(self.grid[k])
-            raise ValueError(f"action must be an integer in [0, {self.n_angles}), got {action!r}")
-        if a is not None and a.size == 1 and a.dtype.kind in "iuf":
-            value = float(a.reshape(-1)[0])
-            if -1.0 <= value <= 1.0:  # NaN fails too
-                return lo + (value + 1.0) / 2.0 * (hi - lo)
-        raise ValueError(f"action must be one finite number in [-1, 1], got {action!r}")
+            return self._grid_list[value]
+        lo, hi = self.angle_range
+        return lo + (value + 1.0) / 2.0 * (hi - lo)
 
     def push_direction(self, action) -> float:
         """The world push direction of the next fence if it were placed by ``action``."""

@@ -198,11 +198,10 @@ class PushOrientEnv(PygameWindow, gym.Env):
         self._part_spec = part
         if action_type == "continuous":
             self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+            self._action_low, self._action_high = float(self.action_space.low[0]), float(self.action_space.high[0])
         else:
             self.action_space = gym.spaces.Discrete(self.n_angles)
-        space = self.action_space
-        self._action_low, self._action_high = ((float(space.low[0]), float(space.high[0])) if action_type == "continuous"
-                                               else (int(space.start), int(space.start + space.n - 1)))
+            self._action_low, self._action_high = 0, self.n_angles - 1
         self.obs_type = check_obs_type(obs_type, self.action_type)
         self.observation_space = (candidate_observation_space(self.n_angles, self.n_bins) if obs_type == "candidates"
                                   else belief_observation_space(self.n_bins))
@@ -304,16 +303,15 @@ class PushOrientEnv(PygameWindow, gym.Env):
             self.render()
         return self._obs(), self._info()
 
-    def _alpha(self, action) -> float:
-        """The push direction of an action that the action space contains (after conversion
-        to a number of its kind); else ``ValueError``. The bounds are the space's own, read
-        once: ``Box.contains`` would cost a third of a step, np.asarray a tenth (fast paths)."""
+    def action_value(self, action):
+        """Grid index or number in [-1, 1] of an action the space contains, else ``ValueError``
+        (bounds read once: ``Box.contains`` costs a third of a step; fast paths for int, Box sample)."""
         kind, low, high = type(action), self._action_low, self._action_high
         if self.action_type == "discrete":
             if (kind is int or kind is np.int64) and low <= action <= high:
-                return TWO_PI * int(action) / self.n_angles
+                return int(action)
         elif kind is np.ndarray and action.dtype == np.float32 and action.shape == (1,) and low <= action[0] <= high:
-            return math.pi * action.item()
+            return action.item()
         try:
             a = np.asarray(action)
         except (TypeError, ValueError):  # ragged sequences
@@ -321,14 +319,18 @@ class PushOrientEnv(PygameWindow, gym.Env):
         if self.action_type == "discrete":
             if a is not None and a.size == 1 and a.dtype.kind in "iu":
                 k = int(a.reshape(-1)[0])
-                if self._action_low <= k <= self._action_high:
-                    return TWO_PI * k / self.n_angles
+                if low <= k <= high:
+                    return k
             raise ValueError(f"action must be an integer in [0, {self.n_angles}), got {action!r}")
         if a is not None and a.size == 1 and a.dtype.kind in "iuf":
             value = float(a.reshape(-1)[0])
-            if self._action_low <= value <= self._action_high:  # NaN fails too
-                return math.pi * value
+            if low <= value <= high:  # NaN fails too
+                return value
         raise ValueError(f"action must be one finite number in [-1, 1], got {action!r}")
+
+    def _alpha(self, action) -> float:
+        value = self.action_value(action)
+        return TWO_PI * value / self.n_angles if self.action_type == "discrete" else math.pi * value
 
     def step(self, action):
         if self.belief is None:
