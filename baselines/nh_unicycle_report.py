@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from baselines import voronoi
 from baselines.adapters import EnvAdapter
 from baselines.stats import finite_mean, ratio_of_sums
 
@@ -50,7 +51,12 @@ class NHUnicycleAdapter(EnvAdapter):
         out = []
         for e in episodes:
             env.reset(seed=e["seed"])  # the episode's world: a random world changes at every reset
-            out.append({"lower_bound": path_lower_bound(env, e["start"], e["goal"])})
+            u = env.unwrapped
+            # the visibility graph's shortest path (a lower bound) beside the Voronoi roadmap's
+            # maximum-clearance one, per episode (baselines.voronoi)
+            roadmaps = voronoi.episode_fields(u.world, e["start"][:2], e["goal"][:2],
+                                              radius=float(u.footprint.inscribed_radius))
+            out.append({"lower_bound": path_lower_bound(env, e["start"], e["goal"]), **roadmaps})
         return out
 
     def strata(self, episodes: list[dict]) -> np.ndarray:
@@ -65,7 +71,13 @@ class NHUnicycleAdapter(EnvAdapter):
                 "collision_rate": float(np.mean([e["collision"] for e in episodes])),
                 "ratio_to_nhp": row["ratio_to_oracle"],
                 "ratio_to_lower_bound": ratio_of_sums((e["path_length"], e["lower_bound"]) for e in ok
-                                                      if np.isfinite(e["lower_bound"]))}
+                                                      if np.isfinite(e["lower_bound"])),
+                # the safe counterpart of the lower bound: the Voronoi roadmap's max-clearance path
+                "ratio_to_voronoi": ratio_of_sums((e["path_length"], e["voronoi_length"]) for e in ok
+                                                  if np.isfinite(e.get("voronoi_length", np.nan))),
+                "mean_voronoi_length": finite_mean([e.get("voronoi_length", np.nan) for e in episodes]),
+                "mean_voronoi_min_clearance": finite_mean([e.get("voronoi_min_clearance", np.nan)
+                                                           for e in episodes])}
 
     def pictures(self, records: dict, env, out: Path) -> list[Path]:
         plot_paths(records, env, out / "paths.png")

@@ -265,6 +265,8 @@ POLICY_KINDS: dict[str, PolicyKind] = {
     "greedy": PolicyKind(build="baselines.greedy:greedy_policy", colour="tab:orange"),
     "ppo": PolicyKind(build=_build_ppo, arg="PATH", label=lambda path: f"ppo:{Path(path.rstrip('/')).name}",
                       run_config=load_run_config),
+    # OMPL's kinodynamic RRT on NHUnicycle-v0, 1 s per plan (needs the plan extra)
+    "rrt": PolicyKind(build="baselines.rrt:rrt_policy", colour="tab:brown"),
     # an RLlib agent of training.rllib_train (needs the scale extra)
     "rllib": PolicyKind(build="baselines.rllib_policy:build", arg="DIR",
                         label=lambda path: f"rllib:{Path(path.rstrip('/')).name}",

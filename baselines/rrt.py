@@ -56,7 +56,7 @@ from envs.worlds import make_world
 from .nhp import NHPPolicy
 from .planning import PlanResult, geometry, plan_cost, start_and_goal
 
-__all__ = ["PLANNERS", "INSTALL_HINT", "have_ompl", "plan", "RRTPolicy"]
+__all__ = ["PLANNERS", "INSTALL_HINT", "have_ompl", "plan", "RRTPolicy", "rrt_policy"]
 
 #: ``planner=`` name -> OMPL control planner class name. ompl 2.0.1's bindings define
 #: ``oc.SST`` without a constructor: ``"sst"`` raises RuntimeError until a release binds it.
@@ -260,3 +260,11 @@ class RRTPolicy(NHPPolicy):
         self._actions = self.last_result.actions.tolist() if self.last_result.success else []
         self._poses = self.last_result.poses
         self._i = 0
+
+
+def rrt_policy(env, seed: int = 0, arg=None):
+    """The ``rrt`` kind of ``--policies``: an ``RRTPolicy`` (OMPL's RRT) on NHUnicycle-v0 with
+    a 1 s planning budget, seeded by ``seed``."""
+    if not have_ompl():
+        raise ImportError(INSTALL_HINT)
+    return RRTPolicy(env, planner="rrt", seed=seed, time_limit=1.0)

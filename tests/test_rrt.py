@@ -122,3 +122,19 @@ def test_without_ompl_the_module_imports_and_says_how_to_install(monkeypatch):
     assert not rrt.have_ompl()
     with pytest.raises(ImportError, match=r"pip install -e '\.\[plan\]'"):
         rrt.plan("empty", (1, 1, 0), (3, 1, 0))
+
+
+def test_compare_plays_rrt_and_reports_the_voronoi_roadmap():
+    """``--policies rrt`` plays OMPL's plan in the comparison, and the NHUnicycle table's
+    results carry the Voronoi roadmap's max-clearance length beside the lower bound."""
+    pytest.importorskip("ompl")
+    from baselines.compare import run_comparison
+
+    results, _ = run_comparison("NHUnicycle-v0", {"world": "empty"}, ["oracle", "rrt"], episodes=1,
+                                seed=100000, progress=False, gif=False)
+    rrt_row, oracle_row = results["policies"]["rrt"], results["policies"]["oracle"]
+    assert rrt_row["success_rate"] == 1.0
+    # a path from start to goal is never shorter than the visibility graph's lower bound,
+    # and the Voronoi path is a real free path: both finite on an empty world
+    assert np.isfinite(oracle_row["mean_voronoi_length"]) and oracle_row["mean_voronoi_min_clearance"] > 0
+    assert rrt_row["ratio_to_lower_bound"] >= 1.0
