@@ -32,12 +32,12 @@ __all__ = ["NHUnicycleEnv", "MAX_RAYS"]
 
 # The shaping field's grid: 0.2 m keeps a reset's Dijkstra run near a millisecond on a
 # 10 m x 10 m world (0.1 m costs four times that, for no visible change in the shaping).
-_FIELD_RES = 0.2
-_CONNECT_RES = 0.1
-_MIN_GOAL_DISTANCE = 3.0
+FIELD_RES = 0.2
+CONNECT_RES = 0.1
+MIN_GOAL_DISTANCE = 3.0
 #: Most lidar rays an env accepts (the observation grows with them).
 MAX_RAYS = 4096
-_REWARD_TERMS = ("progress", "step", "goal", "collision")
+REWARD_TERMS = ("progress", "step", "goal", "collision")
 
 
 class NHUnicycleEnv(PygameWindow, gym.Env):
@@ -218,7 +218,7 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
         self._switches = 0
         self._steps = 0
         self._last_success = self._last_collision = False
-        self._terms = dict.fromkeys(_REWARD_TERMS, 0.0)
+        self._terms = dict.fromkeys(REWARD_TERMS, 0.0)
         self._trail: list[tuple[float, float]] = [(float(self.pose[0]), float(self.pose[1]))]
 
     # ------------------------------------------------------------------ setup helpers
@@ -226,14 +226,14 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
         self.world = world
         self.collision_checker = collision_checker(world, self.footprint)
         self._diag = math.hypot(world.width, world.height)
-        self._field_radius = max(0.0, self.footprint.inscribed_radius - _FIELD_RES * math.sqrt(2) - 1e-9)
+        self._field_radius = max(0.0, self.footprint.inscribed_radius - FIELD_RES * math.sqrt(2) - 1e-9)
 
     def _open_pose(self) -> np.ndarray | None:
         """A random free pose whose reference point has room for the circumscribed disk."""
         xmin, ymin, xmax, ymax = self.world.bounds
         # what envs.grid.connected asks of an end point: its nearest grid node free for the
         # disk grown by half a cell, and the segment to that node free for the disk
-        need = self.footprint.circumscribed_radius + _CONNECT_RES / 2
+        need = self.footprint.circumscribed_radius + CONNECT_RES / 2
         checker = self.collision_checker
         for _ in range(200):
             p = self.np_random.uniform((xmin, ymin, -math.pi), (xmax, ymax, math.pi))
@@ -247,8 +247,8 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
             p = self._open_pose()
             if p is None:
                 return None
-            if math.hypot(*(p[:2] - fixed[:2])) >= _MIN_GOAL_DISTANCE and connected(
-                    self.world, R, fixed[:2], p[:2], _CONNECT_RES):
+            if math.hypot(*(p[:2] - fixed[:2])) >= MIN_GOAL_DISTANCE and connected(
+                    self.world, R, fixed[:2], p[:2], CONNECT_RES):
                 return p
         return None
 
@@ -287,11 +287,11 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
             if redraw_world:  # no room for a connected pair in this random world: draw another
                 self._set_world(make_world("random", self.np_random))
         if start is None or goal is None:
-            raise ValueError(f"world: found no connected start and goal {_MIN_GOAL_DISTANCE} m apart "
+            raise ValueError(f"world: found no connected start and goal {MIN_GOAL_DISTANCE} m apart "
                              f"for this footprint in {self.world!r}")
         self.pose = start.copy()
         self.goal = goal.copy()
-        self.potential = distance_field(self.world, self.goal[:2], self._field_radius, _FIELD_RES)
+        self.potential = distance_field(self.world, self.goal[:2], self._field_radius, FIELD_RES)
         self._phi = self.potential.at(self.pose[0], self.pose[1])
         self._start_episode()
         self._last_success = self._at_goal(*self.pose.tolist(), *self.goal.tolist())

@@ -17,12 +17,10 @@ import numpy as np
 
 from ..grid import component_labels
 from ..jit import njit
+from ..nh_unicycle import CONNECT_RES, MIN_GOAL_DISTANCE
 from ..worlds import World
 
 __all__ = ["draw_pairs"]
-
-_CONNECT_RES = 0.1
-_MIN_GOAL_DISTANCE = 3.0
 
 
 @njit
@@ -52,7 +50,7 @@ def draw_pairs(world: World, checker, starts: list, goals: list,
     have_s = np.array([s is not None for s in starts])
     have_g = np.array([g is not None for g in goals])
     R = checker.R
-    labels = component_labels(world, R, _CONNECT_RES)
+    labels = component_labels(world, R, CONNECT_RES)
     grid = checker.grid
 
     def label(p):
@@ -62,7 +60,7 @@ def draw_pairs(world: World, checker, starts: list, goals: list,
 
     drawn = np.zeros(m, dtype=bool)  # starts drawn here (redrawn when no partner turns up)
     tries = np.zeros(m, dtype=np.int64)
-    need = R + _CONNECT_RES / 2
+    need = R + CONNECT_RES / 2
     xmin, ymin, xmax, ymax = world.bounds
     lo, hi = (xmin, ymin, -math.pi), (xmax, ymax, math.pi)
     for _ in range(200):
@@ -88,7 +86,7 @@ def draw_pairs(world: World, checker, starts: list, goals: list,
             flab, _ = label(fixed)
             c = cand[part]
             ok = good[part] & (lab[part] == flab[:, None]) & (flab[:, None] > 0) & (
-                np.hypot(c[..., 0] - fixed[:, None, 0], c[..., 1] - fixed[:, None, 1]) >= _MIN_GOAL_DISTANCE)
+                np.hypot(c[..., 0] - fixed[:, None, 0], c[..., 1] - fixed[:, None, 1]) >= MIN_GOAL_DISTANCE)
             ok &= ~new[part, None] | (np.arange(k) > first[part, None])
             hit = ok.any(axis=1)
             p = c[np.arange(len(part)), np.argmax(ok, axis=1)]
@@ -98,5 +96,5 @@ def draw_pairs(world: World, checker, starts: list, goals: list,
             tries[rows] += 1
             stuck = rows[~hit & drawn[rows] & (tries[rows] >= 3)]  # the single env's 100 partner tries
             have_s[stuck] = drawn[stuck] = False
-    raise ValueError(f"world: found no connected start and goal {_MIN_GOAL_DISTANCE} m apart "
+    raise ValueError(f"world: found no connected start and goal {MIN_GOAL_DISTANCE} m apart "
                      f"for this footprint in {world!r}")

@@ -20,7 +20,7 @@ from ..jit import njit
 from ..kinematics import action_velocities, arc_poses
 from ..lidar import lidar_tables
 from ..nh_observations import DictObservation, vector_observation_kernel
-from ..nh_unicycle import NHUnicycleEnv
+from ..nh_unicycle import FIELD_RES, REWARD_TERMS, NHUnicycleEnv
 from ..potential import DistanceField, distance_fields, field_at_kernel, precompute_distance_rows
 from ..worlds import World, make_world
 from .base import ArrayVectorEnv
@@ -35,8 +35,6 @@ def _wrap_pi(a):
     w = math.pi - np.fmod(math.pi - a, TWO_PI)
     return w - TWO_PI if w > math.pi else (w + TWO_PI if w <= -math.pi else w)
 
-_TERMS = ("progress", "step", "goal", "collision")
-_FIELD_RES = 0.2
 _PRECOMPUTE_ENVS = 128
 
 
@@ -205,7 +203,7 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         self._tol = np.array([e.goal_tolerance[0], -1.0 if e.goal_tolerance[1] is None else e.goal_tolerance[1]])
         checker = collision_checker(e.world, e.footprint)
         self._margin, self._R = checker.margin, checker.R
-        self._field_radius = max(0.0, e.footprint.inscribed_radius - _FIELD_RES * math.sqrt(2) - 1e-9)
+        self._field_radius = max(0.0, e.footprint.inscribed_radius - FIELD_RES * math.sqrt(2) - 1e-9)
         self._env_kwargs, self._renderer, self._reseeded = dict(env_kwargs), None, True
         self._slots: list[World] = []
         self._precomputed: set[int] = set()
@@ -298,12 +296,12 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
             g = [None if goals[k] is None else check_pose(goals[k], "options['goal']", checker, need_head) for k in sel]
             if self.num_envs >= _PRECOMPUTE_ENVS and id(world) not in self._precomputed:  # slots keep worlds alive
                 # most goal cells' rows are needed within a few steps anyway: all at once
-                precompute_distance_rows(world, self._field_radius, _FIELD_RES)
+                precompute_distance_rows(world, self._field_radius, FIELD_RES)
                 self._precomputed.add(id(world))
             S, G = draw_pairs(world, checker, s, g, self.np_random)
             rows = idx[sel]
             self._pose[rows], self._goal[rows], self._start[rows] = S, G, S
-            f = distance_fields(world, G[:, :2], self._field_radius, _FIELD_RES)
+            f = distance_fields(world, G[:, :2], self._field_radius, FIELD_RES)
             ny, nx = f.shape[1:]
             if self._field.shape[1] < ny or self._field.shape[2] < nx:
                 grown = np.full((self.num_envs, max(ny, self._field.shape[1]), max(nx, self._field.shape[2])), np.inf)
@@ -311,7 +309,7 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
                 self._field = grown
             self._field[rows, :ny, :nx] = f
             self._fn[rows] = (ny, nx)
-            self._fpar[rows] = (*world.bounds[:2], _FIELD_RES, *world.bounds)
+            self._fpar[rows] = (*world.bounds[:2], FIELD_RES, *world.bounds)
             self._phi[rows] = [field_at_kernel(f[k], self._fpar[r], S[k, 0], S[k, 1]) for k, r in enumerate(rows)]
         self._last_mode[idx] = -1
         self._path[idx] = 0.0
@@ -357,7 +355,7 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         out = {k: np.zeros(sp.shape, sp.dtype) for k, sp in self.observation_space.spaces.items()}
         for w in np.unique(self._wid):
             rows = np.flatnonzero(self._wid == w)
-            fields = [DistanceField(self._field[i, :self._fn[i, 0], :self._fn[i, 1]], _FIELD_RES,
+            fields = [DistanceField(self._field[i, :self._fn[i, 0], :self._fn[i, 1]], FIELD_RES,
                                     tuple(self._fpar[i, :2]), tuple(self._goal[i, :2]), self._field_radius,
                                     tuple(self._fpar[i, 3:])) for i in rows]
             batch = self._obs_dict.batch(self._slots[w], self._pose[rows], self._goal[rows], self._start[rows],
@@ -372,7 +370,7 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
                 "collision": self._collision.copy(), "path_length": self._path.copy(),
                 "switches": self._switches.copy(), "elapsed": self._steps * self.env.dt,
                 "reward_terms": {}}
-        for k, name in enumerate(_TERMS):
+        for k, name in enumerate(REWARD_TERMS):
             info["reward_terms"][name] = self._terms[:, k].copy()
             info["reward_terms"][f"_{name}"] = ones
         for key in list(info):
