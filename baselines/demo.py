@@ -10,7 +10,7 @@
    ``baselines.protocol.HELDOUT_SEED_START``): tables printed,
    ``results.json``/``table.md``/pictures under ``OUT/<agent>/``.
 
-Sized to finish within about 5 minutes on 2 cores (``--quick`` for fewer episodes). A
+Sized to finish within about 2 minutes on 2 cores (``--quick`` for fewer episodes). A
 missing piece (an agent not shipped, the NHUnicycle env or its planner not importable) is
 reported and skipped, never a crash.
 """
