@@ -29,7 +29,7 @@ import warnings
 
 import numpy as np
 
-__all__ = ["stratified_ci", "iqm_ci", "strata_groups", "finite_mean", "ratio_of_sums"]
+__all__ = ["stratified_ci", "iqm_ci", "iqm_of_rates", "strata_groups", "finite_mean", "ratio_of_sums"]
 
 
 def strata_groups(values: np.ndarray, strata: np.ndarray) -> list[np.ndarray]:
@@ -95,6 +95,26 @@ def iqm_ci(scores, confidence: float = 0.95, seed: int = 0) -> tuple[float, list
                               random_state=np.random.default_rng(seed))
     lo, hi = res.confidence_interval
     return point, [float(lo), float(hi)]
+
+
+def iqm_of_rates(outcomes, confidence: float = 0.95, seed: int = 0) -> tuple[float, list[float]]:
+    """Interquartile mean across runs of each run's success rate, and a bootstrap interval.
+
+    ``outcomes`` is a (runs, episodes) 0/1 matrix. The IQM is taken over the runs' rates, not
+    over the pooled 0/1 outcomes (whose trimmed mean is 1.0 for any rate above 75%); episodes
+    are resampled (the same ones for every run, as they are shared) for the interval.
+    """
+    from scipy import stats
+
+    outcomes = np.asarray(outcomes, dtype=float)
+    point = float(stats.trim_mean(outcomes.mean(axis=1), 0.25))
+    if outcomes.shape[1] < 2 or np.all(outcomes == outcomes.flat[0]):
+        return point, [point, point]
+    rng = np.random.default_rng(seed)
+    idx = rng.integers(0, outcomes.shape[1], size=(1000, outcomes.shape[1]))
+    boot = stats.trim_mean(outcomes[:, idx].mean(axis=2), 0.25, axis=0)
+    alpha = (1.0 - confidence) / 2
+    return point, [float(np.quantile(boot, alpha)), float(np.quantile(boot, 1.0 - alpha))]
 
 
 def finite_mean(xs) -> float | None:

@@ -25,7 +25,7 @@ import numpy as np
 
 from baselines.adapters import adapter_for, length_note
 from baselines.policies import parse_policy_spec
-from baselines.stats import finite_mean, iqm_ci, ratio_of_sums, stratified_ci
+from baselines.stats import finite_mean, iqm_ci, iqm_of_rates, ratio_of_sums, stratified_ci
 
 __all__ = ["summarize", "markdown_table"]
 
@@ -60,7 +60,7 @@ def summarize(env_id, env_kwargs, episodes, seed, names, specs, records, policie
     if len(learned) >= 2:
         succ = np.array([[e["success"] for e in records[n]] for n in learned], float)
         rets = np.array([[e["return"] for e in records[n]] for n in learned], float)
-        s_iqm, s_ci = iqm_ci(succ, seed=seed)
+        s_iqm, s_ci = iqm_of_rates(succ, seed=seed)
         r_iqm, r_ci = iqm_ci(rets, seed=seed)
         out["ppo_iqm"] = {"models": learned, "success_iqm": s_iqm, "success_iqm_ci": s_ci,
                           "return_iqm": r_iqm, "return_iqm_ci": r_ci}

@@ -341,3 +341,15 @@ def test_demo_quick_runs_end_to_end(tmp_path):
 
     assert demo.main(["--out", str(tmp_path), "--quick", "--no-gif"]) == 0
     assert (tmp_path / "goldberg_pentagon.png").is_file()
+
+
+def test_success_iqm_is_over_the_agents_rates_not_pooled_outcomes():
+    """Two agents at 90% and 80% success: their IQM is 85%, while a trimmed mean of the pooled
+    0/1 outcomes would say 100%."""
+    from baselines.stats import iqm_of_rates
+
+    a = np.array([1.0] * 9 + [0.0])
+    b = np.array([1.0] * 8 + [0.0] * 2)
+    point, (lo, hi) = iqm_of_rates(np.stack([a, b]))
+    assert point == pytest.approx(0.85)
+    assert lo < 0.85 < hi <= 1.0
