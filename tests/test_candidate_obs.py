@@ -4,19 +4,17 @@ checkers, pickling, saving and loading."""
 
 import math
 import pickle
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import envs  # noqa: F401
 from envs.belief import Belief
 from envs.candidate_obs import candidate_observation, candidate_observation_space
 from envs.orienting_task import PartModel
 from envs.parts import PARTS, random_part
+from tests.env_checks import assert_checkers_pass
 
 KW = dict(part="random", action_type="discrete", n_angles=36, obs_type="candidates")
 
@@ -139,10 +137,7 @@ def test_policy_saves_loads_and_refuses_other_spaces(tmp_path):
 
 def test_checkers_and_pickling():
     env = gym.make("PushOrient-v0", **KW)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        check_env(env.unwrapped)
-        sb3_check_env(env.unwrapped)
+    assert_checkers_pass(env)
     env.reset(seed=0)
     env.step(4)
     clone = pickle.loads(pickle.dumps(env))

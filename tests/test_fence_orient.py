@@ -3,15 +3,12 @@
 import itertools
 import math
 import pickle
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import envs  # noqa: F401
 from baselines.episodes import run_episode
@@ -20,6 +17,7 @@ from envs.belief import Belief
 from envs.fence_grid import grid_angles, push_direction, shortest_grid_design
 from envs.orienting import push_function
 from envs.parts import PARTS, random_part
+from tests.env_checks import assert_checkers_pass
 
 VARIANTS = [
     dict(),
@@ -34,10 +32,7 @@ VARIANTS = [
 @pytest.mark.parametrize("kwargs", VARIANTS)
 def test_checkers_pass_without_warnings(kwargs):
     env = gym.make("FenceOrient-v0", **kwargs)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        check_env(env.unwrapped)
-        sb3_check_env(env.unwrapped)
+    assert_checkers_pass(env)
 
 
 def test_registration():

@@ -1,12 +1,10 @@
 """Fences across a belt in pymunk (envs.fence_physics) against the fence model, and the env's physics mode."""
 
 import math
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 
 import envs  # noqa: F401
 from baselines.fences import FencePolicy, plan
@@ -15,6 +13,7 @@ from envs.fence_grid import push_direction
 from envs.fence_physics import FenceSimulator, simulator_keywords
 from envs.parts import PARTS, random_part
 from envs.transfer import push_function
+from tests.env_checks import assert_checkers_pass
 
 TOL = math.radians(1.0)
 
@@ -104,9 +103,7 @@ def test_outcomes_are_pure_functions_of_their_arguments(rectangle):
 
 def test_env_physics_mode():
     env = gym.make("FenceOrient-v0", part="rectangle", physics="pymunk", physics_kwargs={"n_support": 4})
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        check_env(env.unwrapped)
+    assert_checkers_pass(env, sb3=False)
     pol = FencePolicy(env)
     obs, info = env.reset(seed=3)
     pol.reset(obs, info)

@@ -1,19 +1,17 @@
 """PushOrient-v0: Gymnasium/SB3 conformance, determinism, pickling, rendering, bad input."""
 
 import pickle
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
-from gymnasium.utils.env_checker import check_env
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import envs  # noqa: F401
 from envs.orienting import push_function
 from envs.parts import PARTS
+from tests.env_checks import assert_checkers_pass
 
 VARIANTS = [
     dict(),
@@ -29,10 +27,7 @@ VARIANTS = [
 @pytest.mark.parametrize("kwargs", VARIANTS)
 def test_checkers_pass_without_warnings(kwargs):
     env = gym.make("PushOrient-v0", **kwargs)
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        check_env(env.unwrapped)
-        sb3_check_env(env.unwrapped)
+    assert_checkers_pass(env)
 
 
 def test_both_ids_work():
@@ -185,9 +180,7 @@ def test_physics_mode_follows_simulation_and_reports_agreement():
     from baselines.goldberg import GoldbergPolicy
 
     env = gym.make("PushOrient-v0", part="rectangle", physics="pymunk")
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        check_env(env.unwrapped)
+    assert_checkers_pass(env, sb3=False)
     pol = GoldbergPolicy(env)
     agree = 0
     for ep in range(5):
