@@ -46,6 +46,9 @@ def obs_key(obs) -> str:
 def run_episode(env, policy, seed: int, record: bool = False, frames: bool = False) -> dict:
     """Play one episode from ``env.reset(seed=seed)``; return its metrics (and trace/frames)."""
     adapter = adapter_for(env_id_of(env))
+    bind = getattr(policy, "bind", None)
+    if bind is not None:  # a policy that reads the env's action masks (baselines.policies.Policy)
+        bind(env)
     obs, info = env.reset(seed=seed)
     policy.reset(obs, info)
     ep = {"seed": int(seed), "obs_key": obs_key(obs), "return": 0.0, "steps": 0, **adapter.start(info)}

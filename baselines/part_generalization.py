@@ -113,6 +113,8 @@ def draw_part(family: str, seed: int, i: int):
 
 
 def _episode(env, policy, seed: int, part, com) -> dict:
+    if hasattr(policy, "bind"):  # a masked agent reads the env's action masks
+        policy.bind(env)
     obs, info = env.reset(seed=seed, options={"part": part, "com": com})
     policy.reset(obs, info)
     done = False

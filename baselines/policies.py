@@ -56,7 +56,12 @@ ORACLES = {
 
 class Policy:
     """The interface every policy here has: ``reset(obs, info)`` at an episode start,
-    ``act(obs, info)``, and SB3's ``predict`` built on the two (a new episode resets)."""
+    ``act(obs, info)``, and SB3's ``predict`` built on the two (a new episode resets).
+    ``bind(env)``: the env the next episodes play on, for a policy that reads more of it than
+    observations (``PPOPolicy`` of a masked agent: its ``action_masks()``)."""
+
+    def bind(self, env) -> None:
+        pass
 
     def reset(self, obs=None, info=None) -> None:
         pass
@@ -122,16 +127,19 @@ class PPOPolicy:
         self.deterministic = deterministic
         self.seed = int(seed)
         self._episode = 0
+        from training.algorithms import uses_masks
+
+        self._masked, self._masks = uses_masks(model), None
 
     @classmethod
     def load(cls, path, deterministic: bool | None = None, seed: int = 0) -> "PPOPolicy":
         """Load a run folder; ``deterministic=None`` takes ``config.json``'s
         ``"deterministic"`` (default True: the most probable action)."""
-        from stable_baselines3 import PPO
+        from training.algorithms import load_model
 
         folder, model_path = _run_dir(path)
         config = load_run_config(folder)
-        model = PPO.load(str(model_path), device="cpu")
+        model = load_model(model_path, config)
         if deterministic is None:
             deterministic = bool(config.get("deterministic", True))
         policy = cls(model, config, None, name=folder.name, deterministic=deterministic, seed=seed)
@@ -185,10 +193,20 @@ class PPOPolicy:
             torch.manual_seed(self.seed + self._episode)
         self._episode += 1
 
+    def bind(self, env) -> None:
+        """The env the next episodes play on: a masked agent (``MaskablePPO``) reads its
+        ``action_masks()`` before every action (``baselines.episodes.run_episode`` binds it)."""
+        self._masks = env.unwrapped.action_masks if self._masked else None
+
     def act(self, obs, info=None):
         if self.obs_normalizer is not None:
             obs = self.obs_normalizer.normalize_obs(obs)
-        action, _ = self.model.predict(obs, deterministic=self.deterministic)
+        if self._masked:
+            if self._masks is None:
+                raise RuntimeError(f"ppo {self.name}: a masked agent needs bind(env) before act()")
+            action, _ = self.model.predict(obs, deterministic=self.deterministic, action_masks=self._masks())
+        else:
+            action, _ = self.model.predict(obs, deterministic=self.deterministic)
         if np.ndim(action) == 0:
             return int(action)
         return np.asarray(action, dtype=np.float32)

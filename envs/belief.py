@@ -171,6 +171,44 @@ class Belief:
             b - a >= self.period - ORIENTATION_TOL for a, b in zip(p, p[1:] + [p[0] + self.period])
         )
 
+    def changed_by(self, alpha: float) -> bool:
+        """Whether a push along ``alpha`` changes the set of stable orientations (see
+        ``useful_pushes``); the first push always does."""
+        if self.indices is None:
+            return True
+        now = tuple(self.indices)
+        return self.transfer.next_indices(float(alpha) - self.alpha, now) != now
+
+    def useful_pushes(self, n_angles: int) -> np.ndarray:
+        """Which of the ``n_angles`` grid pushes (``alpha_k = 2*pi*k/n_angles``) change the belief.
+
+        A push that leaves the set of stable orientations ``indices`` as it is only turns the
+        possible orientations rigidly with the push direction: the belief after it equals this
+        one up to a rotation of the world by a grid step, from which the shortest plan is as
+        long. Such a push (pushing again along the last direction, for one) is useless; a
+        deterministic policy that takes it once takes it forever. ``False`` marks those pushes
+        (the env's ``action_masks()``, sb3-contrib's ``MaskablePPO`` convention); the whole
+        circle, and a belief no grid push changes, mark every push ``True``, so that a mask never
+        leaves no action. The array is cached on the (immutable) belief: read-only.
+        """
+        n_angles = int(n_angles)
+        d = self.__dict__
+        name = f"_useful_{n_angles}"
+        out = d.get(name)
+        if out is not None:
+            return out
+        if self.indices is None:
+            out = np.ones(n_angles, dtype=bool)
+        else:
+            # the directions exactly as the envs compute them (TWO_PI * k / n, not k * step)
+            out = np.fromiter((self.changed_by(TWO_PI * k / n_angles) for k in range(n_angles)),
+                              dtype=bool, count=n_angles)
+            if not out.any():
+                out[:] = True
+        out.flags.writeable = False
+        d[name] = out
+        return out
+
     def mask(self, n_bins: int, out: np.ndarray | None = None) -> np.ndarray:
         """An ``n_bins`` mask of world orientations: bin b covers ``[2*pi*b/n, 2*pi*(b+1)/n)``.
 

@@ -272,6 +272,13 @@ class FenceOrientEnv(PushOrientEnv):
             raise ValueError("actions: only a discrete action space has a finite set of actions")
         return range(self.n_angles)
 
+    def action_masks(self) -> np.ndarray:
+        """Discrete actions only: ``(n_angles,)`` bools, all ``True``. Unlike a free push, a fence
+        that leaves the set of stable orientations as it is is not useless: it moves the next
+        fence to the other side of the belt, which a shortest design may need."""
+        self._check_maskable()
+        return np.ones(self.n_angles, dtype=bool)
+
     def fence_angle(self, action) -> float:
         """The angle of the fence an action places (``ValueError`` outside the action space)."""
         value = self.action_value(action)

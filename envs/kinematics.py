@@ -23,7 +23,8 @@ import numpy as np
 from .angles import wrap_pi, wrap_pi_float
 from .jit import njit
 
-__all__ = ["Action", "ACTIONS", "action_velocities", "integrate", "integrate_pose", "arc_poses"]
+__all__ = ["Action", "ACTIONS", "INVERSE", "action_masks_after", "action_velocities", "integrate", "integrate_pose",
+           "arc_poses"]
 
 
 class Action(IntEnum):
@@ -37,6 +38,30 @@ class Action(IntEnum):
 
 #: The actions' names in their numbering: ("fwd", "rev", "ccw", "cw").
 ACTIONS = tuple(a.name.lower() for a in Action)
+
+
+#: The action that undoes each one, by number: fwd <-> rev, ccw <-> cw. Held for the same ``dt``
+#: right after it, it retraces the arc back to the same pose (up to rounding).
+INVERSE = np.array([Action.REV, Action.FWD, Action.CW, Action.CCW], dtype=np.int64)
+
+
+def action_masks_after(previous) -> np.ndarray:
+    """The discrete actions worth taking after ``previous`` (an action number, ``None`` or ``-1``
+    at an episode's start; or an array of them, giving one row per entry): every action but the
+    one that undoes it, which only returns to the pose of a step ago (a step wasted twice, the
+    two-step loop of a deterministic policy). No shortest path contains such a pair.
+
+    >>> action_masks_after(Action.FWD).tolist(), bool(action_masks_after(None).all())
+    ([True, False, True, True], True)
+    >>> action_masks_after(np.array([2, -1])).tolist()
+    [[True, True, True, False], [True, True, True, True]]
+    """
+    prev = np.asarray(-1 if previous is None else previous, dtype=np.int64)
+    out = np.ones(prev.shape + (len(Action),), dtype=bool)
+    rows = np.flatnonzero(prev.reshape(-1) >= 0)
+    flat = out.reshape(-1, len(Action))
+    flat[rows, INVERSE[prev.reshape(-1)[rows]]] = False
+    return out
 
 
 def action_velocities(action: int, speed: float, turn_rate: float) -> tuple[float, float]:

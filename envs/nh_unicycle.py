@@ -20,8 +20,9 @@ from .checks import check_goal_tolerance, check_int, check_positive
 from .collision import check_pose, collision_checker
 from .footprint import Footprint
 from .grid import connected
-from .kinematics import Action, action_velocities, integrate_pose
-from .lidar import lidar, lidar_tables
+from .kinematics import Action, action_masks_after, action_velocities, integrate_pose
+from .lidar import lidar_tables
+from .nh_draw import draw_world_scene
 from .nh_observations import (OBS_TYPES, DictObservation, action_features, vector_observation_kernel,
                               vector_observation_space)
 from .potential import DistanceField, distance_field
@@ -373,6 +374,13 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
             self.render()
         return self._obs(x, y, th, gx, gy, gth), float(reward), bool(success or collision), False, self._info()
 
+    def action_masks(self) -> np.ndarray:
+        """Discrete actions only: ``(4,)`` bools, ``False`` for the action that undoes the last one
+        (``envs.kinematics.action_masks_after``; sb3-contrib's ``MaskablePPO`` reads this)."""
+        if self.action_type != "discrete":
+            raise ValueError(f"action_masks: only discrete actions have masks, action_type={self.action_type!r}")
+        return action_masks_after(self._last_mode)
+
     def _at_goal(self, x: float, y: float, th: float, gx: float, gy: float, gth: float) -> bool:
         dx, dy = gx - x, gy - y
         if dx * dx + dy * dy > self.goal_tolerance[0] ** 2:
@@ -407,44 +415,8 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
             return None
         import pygame  # lazily: an env that never renders never needs a display
 
-        size = 600
-        surf = pygame.Surface((size, size))
-        xmin, ymin, xmax, ymax = self.world.bounds
-        scale = (size - 20) / max(self.world.width, self.world.height)
-
-        def px(x, y):
-            return (10 + (x - xmin) * scale, size - 10 - (y - ymin) * scale)
-
-        surf.fill((255, 255, 255))
-        pygame.draw.rect(surf, (40, 40, 40), pygame.Rect(*px(xmin, ymax), self.world.width * scale,
-                                                          self.world.height * scale), 2)
-        for o in self.world.obstacles:
-            pygame.draw.polygon(surf, (120, 120, 120), [px(*v) for v in o])
-        if len(self._trail) > 1:
-            pygame.draw.lines(surf, (250, 150, 50), False, [px(*p) for p in self._trail], 2)
-        ranges = lidar(self.world, self.pose, self.n_rays, self.max_range)
-        x, y, th = self.pose
-        for k, r in enumerate(ranges):
-            a = th + 2 * math.pi * k / self.n_rays
-            pygame.draw.line(surf, (255, 170, 170), px(x, y), px(x + r * math.cos(a), y + r * math.sin(a)), 1)
-        gx, gy, gth = self.goal
-        pygame.draw.circle(surf, (60, 180, 60), px(gx, gy), max(2, int(self.goal_tolerance[0] * scale)), 2)
-        self._draw_robot(surf, px, scale, self.goal, (60, 180, 60), 2)
-        self._draw_robot(surf, px, scale, self.pose, (40, 90, 220), 0)
+        surf = draw_world_scene(self, pygame, 600, self._trail)
         if self.render_mode == "human":
             self._show(surf, "NHUnicycle-v0")
             return None
         return surface_to_rgb(surf)
-
-    def _draw_robot(self, surf, px, scale, pose, colour, width):
-        import pygame
-
-        x, y, th = (float(p) for p in pose)
-        if self.footprint.is_disk:
-            pygame.draw.circle(surf, colour, px(x, y), max(2, int(self.footprint.radius * scale)), width)
-        else:
-            c, s = math.cos(th), math.sin(th)
-            pts = [px(x + c * vx - s * vy, y + s * vx + c * vy) for vx, vy in self.footprint.vertices]
-            pygame.draw.polygon(surf, colour, pts, width)
-        tip = 1.2 * max(self.footprint.circumscribed_radius, 0.1)
-        pygame.draw.line(surf, (0, 0, 0), px(x, y), px(x + tip * math.cos(th), y + tip * math.sin(th)), 2)

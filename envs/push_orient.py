@@ -30,6 +30,7 @@ from envs.orienting_task import (
     is_random_part,
     resolve_part,
 )
+from envs.orienting_draw import draw_part_scene
 from envs.parts import PARTS
 from envs.rendering import PygameWindow, surface_to_rgb
 
@@ -328,6 +329,20 @@ class PushOrientEnv(PygameWindow, gym.Env):
                 return value
         raise ValueError(f"action must be one finite number in [-1, 1], got {action!r}")
 
+    def action_masks(self) -> np.ndarray:
+        """Discrete actions only: ``(n_angles,)`` bools, ``False`` for a push that leaves the set of
+        possible stable orientations as it is (``envs.belief.Belief.useful_pushes``): it only turns
+        the belief rigidly, so no shortest plan takes it. sb3-contrib's ``MaskablePPO`` reads
+        this method; nothing is masked before the first push. A new array each call."""
+        self._check_maskable()
+        return self.belief.useful_pushes(self.n_angles).copy()
+
+    def _check_maskable(self) -> None:
+        if self.action_type != "discrete":
+            raise ValueError(f"action_masks: only discrete actions have masks, action_type={self.action_type!r}")
+        if self.belief is None:
+            raise RuntimeError("call reset() before action_masks()")
+
     def _alpha(self, action) -> float:
         value = self.action_value(action)
         return TWO_PI * value / self.n_angles if self.action_type == "discrete" else math.pi * value
@@ -386,51 +401,9 @@ class PushOrientEnv(PygameWindow, gym.Env):
         return None
 
     def _draw(self, pygame, size: int):
-        surf = pygame.Surface((size, size))
-        surf.fill((250, 250, 245))
-        v = self.part - self.com
-        scale = 0.32 * size / max(np.max(np.hypot(v[:, 0], v[:, 1])), 1e-9)
-        centre = np.array([size / 2, size / 2])
-
-        def to_px(pts):
-            return [(float(centre[0] + scale * x), float(centre[1] - scale * y)) for x, y in pts]
-
-        def posed(theta):
-            c, s = np.cos(theta), np.sin(theta)
-            return v @ np.array([[c, s], [-s, c]])
-
-        if self.belief is not None and self.belief.orientations is not None:
-            for th in self.belief.orientations:
-                pygame.draw.polygon(surf, (200, 210, 235), to_px(posed(th)), width=1)
-        if self._simulator is not None and self._last_outcome is not None:
-            # physics mode: the pymunk bodies (convex pieces) where the simulation left them
-            self._simulator.draw(surf, self._last_outcome, scale=scale, part_color=(90, 110, 160))
-        else:
-            pygame.draw.polygon(surf, (90, 110, 160), to_px(posed(self.orientation)))
-        pygame.draw.polygon(surf, (30, 40, 70), to_px(posed(self.orientation)), width=2)
-        pygame.draw.circle(surf, (220, 60, 40), to_px([[0.0, 0.0]])[0], 3)
-        if self.last_alpha is not None:
-            # the pusher rests against the support line facing -alpha (it pushed along alpha)
-            a = self.last_alpha
-            back = np.array([np.cos(a + np.pi), np.sin(a + np.pi)])
-            along = np.array([-back[1], back[0]])
-            pts = posed(self.orientation)
-            d = float(np.max(pts @ back))
-            half = 1.2 * float(np.max(np.abs(pts @ along)))
-            p0, p1 = back * d + along * half, back * d - along * half
-            pygame.draw.line(surf, (40, 140, 60), *to_px([p0, p1]), width=5)
-            tail = back * (d + 0.35 * np.max(np.hypot(v[:, 0], v[:, 1])))
-            pygame.draw.line(surf, (40, 140, 60), *to_px([tail, back * d]), width=2)
-        try:
-            if not pygame.font.get_init():
-                pygame.font.init()
-            font = pygame.font.Font(None, 22)
-            n_possible = "all" if self.belief is None or self.belief.orientations is None else len(self.belief.classes())
-            text = f"{self.mode}es: {self.pushes}   possible: {n_possible}   optimal: {self.optimal_pushes}"
-            surf.blit(font.render(text, True, (20, 20, 20)), (8, 8))
-        except Exception:  # pragma: no cover - a pygame build without fonts still renders
-            pass
-        return surf
+        physics = None if self._simulator is None or self._last_outcome is None else \
+            (self._simulator, self._last_outcome)
+        return draw_part_scene(self, pygame, size, physics)
 
     def push_frames_rgb(self, size: int = 300) -> list:
         """RGB frames (uint8 H x W x 3) of the last simulated push, for GIFs.

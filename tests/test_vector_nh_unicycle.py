@@ -35,6 +35,10 @@ def _lockstep(steps: int, seed: int, **kw):
         acts = vec.action_space.sample()
         if rng.random() < 0.5 and kw.get("action_type") != "continuous":  # drive forward more: collisions
             acts[:] = rng.choice([0, 0, 0, 2], size=N)
+        if kw.get("action_type") != "continuous":  # the action masks agree before every step
+            masks = vec.action_masks()
+            for i in np.flatnonzero(alive):
+                np.testing.assert_array_equal(masks[i], singles[i].unwrapped.action_masks())
         obs, rew, term, trunc, info = vec.step(acts)
         for i, e in enumerate(singles):
             if not alive[i]:

@@ -54,6 +54,10 @@ def test_same_dynamics_as_the_single_env(kwargs, autoreset_mode):
     vec.action_space.seed(3)
     for _ in range(25):
         actions = vec.action_space.sample()
+        if kwargs["action_type"] == "discrete":  # the action masks agree before every step
+            masks = vec.action_masks()
+            for i in np.flatnonzero(live):
+                np.testing.assert_array_equal(masks[i], singles[i].unwrapped.action_masks())
         obs, rew, term, trunc, info = vec.step(actions)
         steps = [env.step(a) if alive else None for env, a, alive in zip(singles, actions, live)]
         for i in np.flatnonzero(live):

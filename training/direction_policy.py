@@ -37,9 +37,10 @@ import numpy as np
 import torch
 import torch.nn as nn
 from gymnasium import spaces
+from sb3_contrib.common.maskable.policies import MaskableActorCriticPolicy
 from stable_baselines3.common.policies import ActorCriticPolicy
 
-__all__ = ["CandidateHeads", "CandidatePolicy"]
+__all__ = ["CandidateHeads", "CandidatePolicy", "MaskableCandidatePolicy"]
 
 
 class CandidateHeads(nn.Module):
@@ -83,13 +84,8 @@ class CandidateHeads(nn.Module):
         return self.pooled(self.embed(features))
 
 
-class CandidatePolicy(ActorCriticPolicy):
-    """Actor-critic over ``Discrete(n)`` and a flat Box of ``n`` rows (``n * row_dim`` floats).
-
-    ``hidden``: widths of the shared row MLP; every other argument is ``ActorCriticPolicy``'s
-    (``net_arch`` is not used). The action logits are the rows' scores as they are (no
-    further linear layer, which would mix the directions and break the equivariance).
-    """
+class _CandidateRows:
+    """What both candidate policies add to their SB3 base: the shared-row body and raw logits."""
 
     def __init__(self, observation_space, action_space, lr_schedule, hidden=(64, 64), **kwargs):
         if not isinstance(action_space, spaces.Discrete):
@@ -121,3 +117,18 @@ class CandidatePolicy(ActorCriticPolicy):
         data.pop("net_arch", None)
         data["hidden"] = self.hidden
         return data
+
+
+class CandidatePolicy(_CandidateRows, ActorCriticPolicy):
+    """Actor-critic over ``Discrete(n)`` and a flat Box of ``n`` rows (``n * row_dim`` floats).
+
+    ``hidden``: widths of the shared row MLP; every other argument is ``ActorCriticPolicy``'s
+    (``net_arch`` is not used). The action logits are the rows' scores as they are (no
+    further linear layer, which would mix the directions and break the equivariance).
+    """
+
+
+class MaskableCandidatePolicy(_CandidateRows, MaskableActorCriticPolicy):
+    """``CandidatePolicy`` for sb3-contrib's ``MaskablePPO`` (``training.train --algo ppo_mask``):
+    the same network and weights (a ``CandidatePolicy``'s state dict loads into it), with the
+    env's ``action_masks()`` (pushes that change the belief) setting the others' logits to -inf."""

@@ -14,7 +14,9 @@ agree with most of the given ``--env-kwargs`` and contradict none is chosen (tie
 id's own entry), so ``--env-kwargs part=random`` trains with ``PushOrient-v0/random``.
 
 The file and its parser are ``training.hyperparameters``; ``--hyperparams KEY=VALUE``
-overrides entries of the chosen one.
+overrides entries of the chosen one. ``--algo`` (``training.algorithms``): ``ppo`` (SB3's PPO,
+``hyperparams/ppo.yml``) or ``ppo_mask`` (sb3-contrib's MaskablePPO with the env's
+``action_masks()``, ``hyperparams/ppo_mask.yml``), as rl-zoo3 names and files them.
 
 ``--env-kwargs`` values are Python literals (``n_angles=36``, ``goal_tolerance=(0.2,None)``);
 anything that does not parse as one is taken as a string (``part=random``). The flag may be
@@ -65,8 +67,8 @@ import time
 from pathlib import Path
 
 from envs.cli import add_env_kwargs_argument, canonical_env_id, check_env_id, check_env_kwargs, parse_env_kwargs
+from training.algorithms import ALGOS, algo_class, algo_of, hyperparams_file, load_model
 from training.hyperparameters import (
-    DEFAULT_HYPERPARAMS,
     jsonable,
     load_hyperparams,
     normalize_kwargs,
@@ -148,7 +150,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--init-from", default=None, metavar="RUN_OR_CHECKPOINT",
                    help="curriculum: start from another run's weights (its folder or a checkpoint .zip)")
     p.add_argument("--variant", default=None, help="hyperparameter variant (YAML key ENV_ID/VARIANT)")
-    p.add_argument("--conf-file", default=str(DEFAULT_HYPERPARAMS), help="rl-zoo3 style YAML file")
+    p.add_argument("--algo", choices=ALGOS, default="ppo",
+                   help="ppo (SB3) or ppo_mask (sb3-contrib's MaskablePPO, the env's action_masks())")
+    p.add_argument("--conf-file", default=None,
+                   help="rl-zoo3 style YAML file (default training/hyperparams/<algo>.yml)")
     p.add_argument("--hyperparams", nargs="*", action="extend", default=[], metavar="KEY=VALUE",
                    help="override entries of the YAML entry (as rl-zoo3's --hyperparams), e.g. ent_coef=0.0")
     p.add_argument("--eval-freq", type=int, default=None, help="evaluate every this many timesteps")
@@ -194,7 +199,10 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         if args.resume and not cli_kwargs and prev_cfg is not None and prev_cfg.is_file():
             # resuming without --env-kwargs: the run's own env
             cli_kwargs = dict(json.loads(prev_cfg.read_text()).get("env_kwargs") or {})
-        key, entry = load_hyperparams(env_id, cli_kwargs, args.variant, args.conf_file)
+        if args.resume and prev_cfg is not None and prev_cfg.is_file():
+            args.algo = algo_of(json.loads(prev_cfg.read_text()))  # a run resumes with its own algorithm
+        conf_file = args.conf_file or hyperparams_file(args.algo)
+        key, entry = load_hyperparams(env_id, cli_kwargs, args.variant, conf_file)
         for k, v in parse_env_kwargs(args.hyperparams, "--hyperparams").items():
             entry[k] = v
         env_kwargs = check_env_kwargs(env_id, {**(entry.get("env_kwargs") or {}), **cli_kwargs})
@@ -235,7 +243,6 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         _fail(parser, exc)
 
     import torch
-    from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecNormalize
@@ -270,15 +277,16 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
     config_path = out / "config.json"
     previous = json.loads(config_path.read_text()) if args.resume and config_path.is_file() else None
     if args.resume:
-        model = PPO.load(str(out / "model.zip"), env=venv, tensorboard_log=tb_log, device="cpu")
+        model = load_model(out / "model.zip", previous, env=venv, tensorboard_log=tb_log)
         model.set_random_seed(args.seed + int(model.num_timesteps))
     else:
         policy = policy_class(entry)
-        model = PPO(policy, venv, seed=args.seed, verbose=0 if args.quiet else 1, tensorboard_log=tb_log,
+        model = algo_class(args.algo)(policy, venv, seed=args.seed, verbose=0 if args.quiet else 1, tensorboard_log=tb_log,
                     device="cpu", **kw)
         if init is not None:
             # Curriculum: start from another run's weights (and observation statistics).
-            src = PPO.load(str(init["model"]), device="cpu")
+            # the source's own class: a PPO agent's weights start a MaskablePPO run as well
+            src = load_model(init["model"], init["config"])
             if src.observation_space != venv.observation_space or src.action_space != venv.action_space:
                 raise SystemExit(f"--init-from: {init['model']} has other spaces than {env_id} {env_kwargs}")
             model.policy.load_state_dict(src.policy.state_dict())
@@ -318,6 +326,7 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         config = {
             "env_id": env_id,
             "env_kwargs": jsonable(env_kwargs),
+            "algo": args.algo,
             "hyperparams_key": key,
             "hyperparams": jsonable(entry),
             "normalize": norm_kw is not None,

@@ -17,7 +17,7 @@ from ..angles import TWO_PI, wrap_pi_float
 from ..checks import check_int
 from ..collision import check_pose, collision_checker, sweep_substeps, swept_free
 from ..jit import njit
-from ..kinematics import action_velocities, arc_poses
+from ..kinematics import action_masks_after, action_velocities, arc_poses
 from ..lidar import lidar_tables
 from ..nh_observations import DictObservation, vector_observation_kernel
 from ..nh_unicycle import FIELD_RES, REWARD_TERMS, NHUnicycleEnv
@@ -343,6 +343,12 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
             self._obs, self._seg, self._rays, e.max_range, self._starts, self._diag)
         _step_kernel(0, n, *args)
         return reward, done
+
+    def action_masks(self) -> np.ndarray:
+        """``(num_envs, 4)`` bools, row ``i`` env ``i``'s ``NHUnicycleEnv.action_masks()`` (discrete only)."""
+        if self.continuous:
+            raise ValueError("action_masks: only discrete actions have masks, action_type='continuous'")
+        return action_masks_after(self._last_mode)
 
     def _observe(self, idx: np.ndarray):
         e = self.env

@@ -66,7 +66,7 @@ from ..checks import check_int
 from ..orienting_task import PartModel, draw_part_model, grid_optimum, is_random_part, resolve_part
 from ..push_orient import PushOrientEnv
 from .base import ArrayVectorEnv
-from .push_orient_kernels import candidate_rows, gather_infos, mask_bins, push_all
+from .push_orient_kernels import candidate_rows, gather_infos, mask_bins, push_all, useful_pushes
 
 __all__ = ["PushOrientVectorEnv"]
 
@@ -305,6 +305,16 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         if self._obs_type == "candidates":
             self._write_obs(np.flatnonzero(mask))
         return np.full(self.num_envs, -1.0), self._term.copy()
+
+    def action_masks(self) -> np.ndarray:
+        """``(num_envs, n_angles)`` bools, row ``i`` env ``i``'s ``PushOrientEnv.action_masks()``
+        (pushes that change the belief; discrete actions only)."""
+        if not self._discrete:
+            raise ValueError("action_masks: only discrete actions have masks, action_type='continuous'")
+        t, out = self._tables, np.empty((self.num_envs, self._ref.n_angles), dtype=bool)
+        useful_pushes(self._rows, self._alpha, self._full, self._bel, t.uf, t.Ms, t.cs, t.stable, self._ref.n_angles,
+                      out)
+        return out
 
     def _write_obs(self, idx: np.ndarray) -> None:
         """The candidates observation of envs ``idx`` into the kept buffer."""

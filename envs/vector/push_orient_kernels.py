@@ -20,7 +20,7 @@ from envs.angles import TWO_PI
 from envs.jit import njit
 from envs.transfer import ORIENTATION_TOL
 
-__all__ = ["push_all", "mask_bins", "candidate_rows", "gather_infos"]
+__all__ = ["push_all", "mask_bins", "candidate_rows", "gather_infos", "useful_pushes"]
 
 
 @njit
@@ -256,3 +256,38 @@ def candidate_rows(idx, rows, alpha_prev, full, bel, uf, Ms, cs, stable, pot, n_
                     o[k, np.int64(np.rint(phi * scale)) % n] = 1.0
                     s = stable[m, _full_turn_index(uf, m, M, cs[m], phi)]
                     o[k, n + np.int64(np.rint(s * scale)) % n] = 1.0
+
+
+@njit
+def useful_pushes(rows, alpha_prev, full, bel, uf, Ms, cs, stable, n_angles, out):
+    """``envs.belief.Belief.useful_pushes(n_angles)`` of every env into ``out[e]``: whether the
+    grid push ``k`` changes env ``e``'s set of stable points (all True before the first push and
+    where no push changes it), with ``push_all``'s arithmetic."""
+    new = np.zeros(bel.shape[1], dtype=np.bool_)
+    for e in range(len(rows)):
+        if full[e]:
+            out[e, :] = True
+            continue
+        m = rows[e]
+        M = Ms[m]
+        uf0 = uf[m, 0]
+        c = cs[m]
+        any_useful = False
+        for k in range(n_angles):
+            shift = TWO_PI * k / n_angles - alpha_prev[e]
+            for j in range(M):
+                new[j] = False
+            for j in range(M):
+                if bel[e, j]:
+                    i = _bisect_right(uf, m, M + 1, _mod_2pi((shift - uf0) + stable[m, j]) + uf0) - 1
+                    i = (0 if i < 0 else (M - 1 if i >= M else i)) + c
+                    new[i - M if i >= M else i] = True
+            changed = False
+            for j in range(M):
+                if new[j] != bel[e, j]:
+                    changed = True
+                    break
+            out[e, k] = changed
+            any_useful = any_useful or changed
+        if not any_useful:
+            out[e, :] = True

@@ -30,6 +30,11 @@ from ..cli import canonical_env_id
 __all__ = ["SB3VecEnv", "sb3_vec_env"]
 
 
+#: Vector-env methods whose result has a row per env (``action_masks``: sb3-contrib's
+#: ``MaskablePPO`` stacks ``env_method("action_masks")``); any other method's result is shared.
+PER_ENV_METHODS = ("action_masks",)
+
+
 class SB3VecEnv(VecEnv):
     """An SB3 ``VecEnv`` over a same-step native Gymnasium vector env ``venv``.
 
@@ -112,6 +117,8 @@ class SB3VecEnv(VecEnv):
 
     def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs) -> list[Any]:
         result = getattr(self.venv, method_name)(*method_args, **method_kwargs)
+        if method_name in PER_ENV_METHODS:  # one row per env, as SB3 lists its envs' results
+            return [result[i] for i in self._get_indices(indices)]
         return [result] * self._count(indices)
 
     def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:

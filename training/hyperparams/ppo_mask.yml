@@ -1,0 +1,68 @@
+# MaskablePPO (sb3-contrib) hyperparameters in rl-zoo3's format (python -m rl_zoo3.train
+# --algo ppo_mask --env ENV_ID --gym-packages envs --conf-file training/hyperparams/ppo_mask.yml);
+# `python -m training.train --algo ppo_mask` reads this file. Keys as in ppo.yml: "ENV_ID/VARIANT".
+#
+# The same entries as ppo.yml's, with the masked policies: MaskablePPO samples (and its
+# deterministic policy picks) only among the actions the env's action_masks() allows.
+# PushOrient-v0 masks the pushes that leave the belief as it is (envs.belief.Belief.useful_pushes):
+# the failures of the unmasked candidates agent were such pushes repeated forever (applying the
+# mask to that agent at test time alone lifts it from 94% to 98.7% on 300 held-out parts).
+# NHUnicycle-v0 masks the action that undoes the last one (envs.kinematics.action_masks_after),
+# the two-step loops of the deterministic unmasked agents (79% -> 89% on 150 random worlds
+# with the mask applied to nh_random_dict at test time).
+
+PushOrient-v0/random_candidates:
+  env_kwargs:
+    part: random
+    action_type: discrete
+    n_angles: 36
+    obs_type: candidates
+  n_envs: 8
+  n_timesteps: !!float 3e5
+  policy: 'training.direction_policy:MaskableCandidatePolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 128
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.95
+  ent_coef: 0.001
+  learning_rate: lin_1e-3
+  clip_range: 0.2
+  policy_kwargs: "dict(hidden=[64, 64])"
+
+NHUnicycle-v0/random_dict:
+  env_kwargs:
+    world: random
+    obs_type: dict
+  n_envs: 8
+  n_timesteps: !!float 1e6
+  policy: 'MultiInputPolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 5
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.003
+  learning_rate: lin_5e-4
+  clip_range: 0.2
+  policy_kwargs: "dict(features_extractor_class=NHDictFeatures, net_arch=[128, 128])"
+
+NHUnicycle-v0/maze_dict:
+  env_kwargs:
+    world: maze
+    obs_type: dict
+  n_envs: 8
+  n_timesteps: !!float 1e6
+  policy: 'MultiInputPolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 5
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.003
+  learning_rate: lin_5e-4
+  clip_range: 0.2
+  policy_kwargs: "dict(features_extractor_class=NHDictFeatures, net_arch=[128, 128])"
