@@ -63,6 +63,11 @@ class Belief:
         """``orientations`` as a sorted list of floats (the whole circle: ``[]``)."""
         return list(self._sorted)
 
+    @property
+    def orientation_tuple(self) -> tuple:
+        """``orientations`` as a sorted tuple of floats (cached; the whole circle: ``()``)."""
+        return self._sorted
+
     # Views cached on the (immutable) belief, in its instance dict (a frozen dataclass forbids
     # setattr, not that): env.step reads each of them once or twice. Not functools.cached_property:
     # on Python 3.11 it takes a lock per first read, which cost a fifth of env.step.
@@ -218,6 +223,14 @@ class Belief:
             m[:n_bins] = 1.0
             return m
         m[:n_bins] = 0.0
+        for b in self.bins(n_bins):
+            m[b] = 1.0
+        return m
+
+    def bins(self, n_bins: int) -> tuple:
+        """The set bins of ``mask(n_bins)`` (distinct, in no order; cached); the whole circle: ``()``."""
+        if self.indices is None:
+            return ()
         by_n = self.__dict__.get("_bins_cache")  # resolution -> the set bins
         if by_n is None:
             by_n = self.__dict__["_bins_cache"] = {}
@@ -225,6 +238,4 @@ class Belief:
         if bins is None:
             scale = n_bins / TWO_PI
             bins = by_n[n_bins] = tuple({int(o * scale) % n_bins for o in self._raw})
-        for b in bins:
-            m[b] = 1.0
-        return m
+        return bins

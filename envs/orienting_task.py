@@ -112,6 +112,19 @@ class PartModel:
     goldberg_pushes: int
     optimal_pushes: int
 
+    def observation_template(self, extra: int = 0) -> np.ndarray:
+        """``belief_observation``'s array before the belief is written: zeros, the potential,
+        ``extra`` zeros (cached, read-only: copy it)."""
+        cache = self.__dict__.setdefault("_templates", {})  # frozen: the instance dict, not setattr
+        out = cache.get(extra)
+        if out is None:
+            n = len(self.potential_obs)
+            out = np.zeros(2 * n + extra, dtype=np.float32)
+            out[n:2 * n] = self.potential_obs
+            out.flags.writeable = False
+            cache[extra] = out
+        return out
+
     @property
     def solvable(self) -> bool:
         """Some plan the env's actions allow orients the part."""
@@ -147,16 +160,21 @@ def belief_observation_space(n_bins: int) -> spaces.Box:
 def belief_observation(belief: Belief, model: PartModel, extra: int = 0) -> np.ndarray:
     """The observation: ``belief.mask`` over ``n_bins`` world orientations, then
     ``model.potential_obs``, then ``extra`` zeros for the env's own entries."""
+    # a copy of the model's template and the belief's set bins: a third of the time of
+    # filling a new array (this is a sizeable part of env.step; benchmarks/bench_push_orient.py)
     n = len(model.potential_obs)
-    obs = np.zeros(2 * n + extra, dtype=np.float32) if extra else np.empty(2 * n, dtype=np.float32)
-    obs[n:2 * n] = model.potential_obs
-    belief.mask(n, out=obs)
+    obs = model.observation_template(extra).copy()
+    if belief.is_full:
+        obs[:n] = 1.0
+    else:
+        for b in belief.bins(n):
+            obs[b] = 1.0
     return obs
 
 
 def belief_info(belief: Belief) -> tuple | None:
     """``info["belief"]``: None for the whole circle, else the sorted possible orientations."""
-    return None if belief.is_full else tuple(belief.orientation_list())
+    return None if belief.is_full else belief.orientation_tuple
 
 
 def check_reset_options(options: Any) -> dict:

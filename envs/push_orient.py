@@ -382,8 +382,8 @@ class PushOrientEnv(PygameWindow, gym.Env):
     def _info(self, success: bool = False) -> dict:
         m = self.model
         return {"orientation": float(self.orientation), "belief": belief_info(self.belief),
-                "period": float(m.transfer.period), "pushes": int(self.pushes), "is_success": bool(success),
-                "optimal_pushes": int(m.optimal_pushes), "goldberg_pushes": int(m.goldberg_pushes)}
+                "period": m.transfer.period, "pushes": self.pushes, "is_success": success,
+                "optimal_pushes": m.optimal_pushes, "goldberg_pushes": m.goldberg_pushes}
 
     # ------------------------------------------------------------------ rendering
 
