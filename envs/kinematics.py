@@ -23,7 +23,7 @@ import numpy as np
 from .angles import wrap_pi, wrap_pi_float
 from .jit import njit
 
-__all__ = ["Action", "ACTIONS", "INVERSE", "action_masks_after", "action_velocities", "integrate", "integrate_pose",
+__all__ = ["Action", "ACTIONS", "INVERSE", "REVISIT_CELL", "action_masks_after", "pose_cell", "action_velocities", "integrate", "integrate_pose",
            "arc_poses"]
 
 
@@ -62,6 +62,22 @@ def action_masks_after(previous) -> np.ndarray:
     flat = out.reshape(-1, len(Action))
     flat[rows, INVERSE[prev.reshape(-1)[rows]]] = False
     return out
+
+
+#: The cells of ``pose_cell``: 10 cm x 10 cm x 5 deg, the visited-cell grid of the NHP planner
+#: (``baselines.nhp.plan``'s ``xy_res`` and ``theta_res``).
+REVISIT_CELL = (0.1, math.radians(5))
+
+
+def pose_cell(x: float, y: float, theta: float) -> tuple[int, int, int]:
+    """The ``REVISIT_CELL`` cell of a pose: ``(floor(x / 0.1), floor(y / 0.1), floor(theta / 5 deg))``
+    with ``theta`` taken in ``[0, 2*pi)``.
+
+    >>> pose_cell(0.25, -0.05, -math.radians(2))
+    (2, -1, 71)
+    """
+    xy, th = REVISIT_CELL
+    return math.floor(x / xy), math.floor(y / xy), math.floor((theta % (2 * math.pi)) / th) % round(2 * math.pi / th)
 
 
 def action_velocities(action: int, speed: float, turn_rate: float) -> tuple[float, float]:

@@ -20,7 +20,7 @@ from .checks import check_goal_tolerance, check_int, check_positive
 from .collision import check_pose, collision_checker
 from .footprint import Footprint
 from .grid import connected
-from .kinematics import Action, action_masks_after, action_velocities, integrate_pose
+from .kinematics import Action, action_masks_after, action_velocities, integrate_pose, pose_cell
 from .lidar import lidar_tables
 from .nh_draw import draw_world_scene
 from .nh_observations import (OBS_TYPES, DictObservation, action_features, vector_observation_kernel,
@@ -67,6 +67,15 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
     ``action_type="continuous"``: ``Box(-1, 1, (2,), float32)``, ``(v, omega) = (a[0] *
     speed, a[1] * turn_rate)``. Either control is held for ``dt`` and integrated exactly
     along the arc. An action outside the action space raises ``ValueError`` naming it.
+
+    ## Action Masks
+    ``action_masks()`` (discrete actions; sb3-contrib's ``MaskablePPO`` convention) is ``False``
+    for the action that undoes the last one (fwd after rev, ccw after cw: back to the pose of a
+    step ago) and, with ``mask_revisits=True``, for each action whose next pose lies in a cell
+    the robot has visited this episode (``envs.kinematics.pose_cell``, NHP's 10 cm x 10 cm x
+    5 deg grid, after NHP's rule of never expanding a visited cell); when every such move is
+    visited only the undoing action stays masked. The masks rule out the loops a deterministic
+    policy can fall into (a shortest path never undoes its last action).
 
     ## Observation Space
     ``Box(float32)`` of shape ``(n_rays + 5,)``, all entries bounded:
@@ -155,6 +164,7 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
     | goal_tolerance    | (0.2, radians(15))  | (position m, heading rad or None)                |
     | progress_reward, step_cost, goal_bonus, collision_penalty | 1.0, 0.01, 10.0, 10.0 | reward weights (>= 0), see Rewards |
     | obs_type, grid_size, grid_resolution | "vector", 16, 0.25 | "vector" or "dict" (see Observation Space) |
+    | mask_revisits     | False               | ``action_masks()`` also rules out moves into visited cells (see Action Masks) |
     | render_mode       | None                | None, "human" or "rgb_array"                     |
 
     ## Version History
@@ -168,7 +178,7 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
                  max_range: float = 4.0, goal_tolerance: Any = (0.2, math.radians(15)),
                  progress_reward: float = 1.0, step_cost: float = 0.01, goal_bonus: float = 10.0,
                  collision_penalty: float = 10.0, obs_type: str = "vector", grid_size: int = 16,
-                 grid_resolution: float = 0.25, render_mode: str | None = None):
+                 grid_resolution: float = 0.25, mask_revisits: bool = False, render_mode: str | None = None):
         if render_mode is not None and (not isinstance(render_mode, str)
                                         or render_mode not in self.metadata["render_modes"]):
             raise ValueError(f"render_mode: must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
@@ -176,9 +186,12 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
             raise ValueError(f"action_type: must be 'discrete' or 'continuous', got {action_type!r}")
         if not isinstance(obs_type, str) or obs_type not in OBS_TYPES:
             raise ValueError(f"obs_type: must be one of {OBS_TYPES}, got {obs_type!r}")
+        if not isinstance(mask_revisits, (bool, np.bool_)):
+            raise ValueError(f"mask_revisits: must be True or False, got {mask_revisits!r}")
         self.render_mode = render_mode
         self.action_type = action_type
         self.obs_type = obs_type
+        self.mask_revisits = bool(mask_revisits)
         self.speed = check_positive(speed, "speed")
         self.turn_rate = check_positive(turn_rate, "turn_rate")
         self.dt = check_positive(dt, "dt")
@@ -221,6 +234,7 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
         self._last_success = self._last_collision = False
         self._terms = dict.fromkeys(REWARD_TERMS, 0.0)
         self._trail: list[tuple[float, float]] = [(float(self.pose[0]), float(self.pose[1]))]
+        self._visited = {pose_cell(*self._trail[0], float(self.pose[2]))} if self.mask_revisits else None
 
     # ------------------------------------------------------------------ setup helpers
     def _set_world(self, world: World) -> None:
@@ -363,6 +377,8 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
             self._phi = phi
             if self.render_mode is not None:
                 self._trail.append((x, y))
+            if self._visited is not None:
+                self._visited.add(pose_cell(x, y, th))
         gx, gy, gth = self.goal.tolist()
         success = (not collision) and self._at_goal(x, y, th, gx, gy, gth)
         if success:
@@ -375,11 +391,20 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
         return self._obs(x, y, th, gx, gy, gth), float(reward), bool(success or collision), False, self._info()
 
     def action_masks(self) -> np.ndarray:
-        """Discrete actions only: ``(4,)`` bools, ``False`` for the action that undoes the last one
-        (``envs.kinematics.action_masks_after``; sb3-contrib's ``MaskablePPO`` reads this)."""
+        """Discrete actions only: ``(4,)`` bools (sb3-contrib's ``MaskablePPO`` reads them), see
+        Action Masks."""
         if self.action_type != "discrete":
             raise ValueError(f"action_masks: only discrete actions have masks, action_type={self.action_type!r}")
-        return action_masks_after(self._last_mode)
+        masks = action_masks_after(self._last_mode)
+        if self._visited is not None:
+            x, y, th = (float(p) for p in self.pose)
+            fresh = masks.copy()
+            for a in np.flatnonzero(masks):
+                if pose_cell(*integrate_pose(x, y, th, *self._discrete_controls[a], self.dt)) in self._visited:
+                    fresh[a] = False
+            if fresh.any():  # hemmed in by visited cells: only the undoing action stays masked
+                masks = fresh
+        return masks
 
     def _at_goal(self, x: float, y: float, th: float, gx: float, gy: float, gth: float) -> bool:
         dx, dy = gx - x, gy - y

@@ -14,7 +14,7 @@ from hypothesis import strategies as st
 import envs  # noqa: F401
 from baselines.policies import PPOPolicy
 from envs.belief import Belief
-from envs.kinematics import INVERSE, Action, action_masks_after, integrate_pose
+from envs.kinematics import INVERSE, Action, action_masks_after, action_velocities, integrate_pose
 from envs.parts import PARTS
 from envs.transfer import transfer_function
 from tests.strategies import polygons
@@ -205,3 +205,70 @@ def test_ppo_mask_file_entries_build_masked_models():
         env = gym.make(key.split("/")[0], **entry["env_kwargs"])
         MaskablePPO(hyperparameters.policy_class(entry), env, device="cpu", **kw)
         env.close()
+
+
+def test_mask_revisits_masks_moves_into_visited_cells():
+    """Turning in place by 9 deg visits 40 distinct 5-deg cells; the 40th turn would close the
+    circle into the start cell, so it is masked, and fwd is still allowed."""
+    env = gym.make("NHUnicycle-v0", world="empty", mask_revisits=True)
+    env.reset(seed=0, options={"start": (5.0, 5.0, math.radians(2.5)), "goal": (1.0, 1.0, 0.0)})
+    u = env.unwrapped
+    for _ in range(39):
+        assert u.action_masks()[Action.CCW]
+        env.step(int(Action.CCW))
+    m = u.action_masks()
+    assert not m[Action.CCW] and not m[Action.CW] and m[Action.FWD] and m[Action.REV]
+    # without the option only the undoing action is masked
+    plain = gym.make("NHUnicycle-v0", world="empty")
+    plain.reset(seed=0, options={"start": (5.0, 5.0, math.radians(2.5)), "goal": (1.0, 1.0, 0.0)})
+    for _ in range(39):
+        plain.step(int(Action.CCW))
+    assert plain.unwrapped.action_masks().tolist() == [True, True, True, False]
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.integers(0, 10_000), st.lists(st.integers(0, 3), min_size=1, max_size=60))
+def test_masked_moves_never_enter_a_visited_cell(seed, choices):
+    """Following the masks (the allowed action nearest each random choice), every new pose is in
+    a new cell unless the robot was hemmed in (all moves visited)."""
+    from envs.kinematics import pose_cell
+
+    env = gym.make("NHUnicycle-v0", world="forest", mask_revisits=True)
+    env.reset(seed=seed)
+    u = env.unwrapped
+    seen = {pose_cell(*u.pose)}
+    for c in choices:
+        m = u.action_masks()
+        hemmed = m.sum() == 3 and all(
+            pose_cell(*integrate_pose(*u.pose, *action_velocities(a, u.speed, u.turn_rate), u.dt)) in seen
+            for a in np.flatnonzero(m))
+        a = next(a for a in [(c + i) % 4 for i in range(4)] if m[a])
+        _, _, term, trunc, info = env.step(a)
+        if term or trunc:
+            break
+        cell = pose_cell(*u.pose)
+        assert hemmed or cell not in seen
+        seen.add(cell)
+
+
+def test_mask_revisits_is_checked_and_single_env_only():
+    with pytest.raises(ValueError, match="mask_revisits"):
+        gym.make("NHUnicycle-v0", mask_revisits=1)
+    with pytest.raises(ValueError, match="mask_revisits: single-env only"):
+        gym.make_vec("NHUnicycle-v0", num_envs=2, mask_revisits=True)
+    vec = gym.make_vec("NHUnicycle-v0", num_envs=2, vectorization_mode="sync", world="empty", mask_revisits=True)
+    vec.reset(seed=0)
+    assert vec.call("action_masks")[0].tolist() == [True] * 4
+
+
+def test_default_vec_falls_back_to_single_envs(tmp_path):
+    """--vec defaults to the native vector env only where it exists and takes the kwargs."""
+    from training import train
+
+    assert train._native_takes("PushOrient-v0", {}) and not train._native_takes("FenceOrient-v0", {})
+    assert not train._native_takes("NHUnicycle-v0", {"mask_revisits": True})
+    out = tmp_path / "fence"
+    assert train.main(["--env", "FenceOrient-v0", "--timesteps", "64", "--n-envs", "2", "--eval-episodes", "1",
+                       "--hyperparams", "n_steps=32", "batch_size=32", "--out", str(out), "--no-progress",
+                       "--quiet"]) == 0
+    assert json.loads((out / "config.json").read_text())["vec"] == "auto"

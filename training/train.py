@@ -44,7 +44,8 @@ in ``eval/evaluations.npz`` and ``eval/curve.csv`` (``python -m training.curves`
 
 Vector env (``--vec``): ``native`` (the default) trains on the env's own batched vector env
 (``envs.vector.sb3_vec_env``, one process); ``subproc`` and ``dummy`` on SB3's vectors of single
-envs (with ``--train-levels`` the default is ``auto``: those wrap each env in ``LevelSet``).
+envs (with ``--train-levels``, or env kwargs the native env leaves to single envs such as
+``mask_revisits=True``, the default is ``auto``: with levels those wrap each env in ``LevelSet``).
 ``config.json`` records it under ``vec``. A native env draws every episode from one generator
 seeded by ``--seed`` (the protocol's ``"vector"`` mode): its episodes cannot be replayed one
 by one for ``baselines.compare --gap`` (held-out and selection seeds stay disjoint from them).
@@ -230,7 +231,8 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         from baselines.protocol import protocol_record, train_seeds
 
         n_envs = args.n_envs or int(entry.get("n_envs", 1))
-        vec_kind = args.vec_env or ("auto" if args.train_levels is not None else "native")
+        vec_kind = args.vec_env or ("auto" if args.train_levels is not None or not _native_takes(env_id, env_kwargs)
+                                    else "native")
         # training streams: one per single env, or the native vector env's one generator
         n_streams = 1 if vec_kind == "native" else n_envs
         protocol = protocol_record(train_seeds(args.seed, n_streams + (1 if args.warm_start else 0), args.train_levels,
@@ -383,6 +385,24 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
     venv.close()
     print(f"saved {out / 'model.zip'} after {model.num_timesteps} timesteps ({this_run['wall_time_s']:.0f} s)")
     return 0
+
+
+def _native_takes(env_id: str, env_kwargs: dict) -> bool:
+    """Whether the env has a native vector env and it takes these kwargs (some are single-env
+    only, e.g. NHUnicycle-v0's ``mask_revisits``, PushOrient-v0's ``physics="pymunk"``): else
+    the default ``--vec`` is ``auto`` (single envs)."""
+    import gymnasium as gym
+
+    if gym.spec(canonical_env_id(env_id)).vector_entry_point is None:  # FenceOrient-v0: none
+        return False
+    try:
+        gym.make_vec(canonical_env_id(env_id), num_envs=1, vectorization_mode="vector_entry_point",
+                     **env_kwargs).close()
+    except ValueError as exc:
+        if "single-env only" in str(exc):
+            return False
+        raise
+    return True
 
 
 def resolve_init(path: str) -> dict:

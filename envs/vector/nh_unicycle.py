@@ -190,6 +190,9 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
             raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
         # the single env checks every argument and holds the derived constants
+        if env_kwargs.get("mask_revisits"):
+            raise ValueError("mask_revisits: single-env only (each episode's visited cells are a set); "
+                             "use gym.make_vec(..., vectorization_mode='sync') or training.train --vec dummy")
         self.env = NHUnicycleEnv(**env_kwargs)
         e = self.env
         self.world_pool = check_int(world_pool, "world_pool", minimum=1)

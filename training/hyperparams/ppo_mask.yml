@@ -9,7 +9,10 @@
 # mask to that agent at test time alone lifts it from 94% to 98.7% on 300 held-out parts).
 # NHUnicycle-v0 masks the action that undoes the last one (envs.kinematics.action_masks_after),
 # the two-step loops of the deterministic unmasked agents (79% -> 89% on 150 random worlds
-# with the mask applied to nh_random_dict at test time).
+# with the mask applied to nh_random_dict at test time), and with mask_revisits=True the moves
+# into cells visited this episode (NHP's visited-cell rule; with both masks at test time
+# nh_random_dict reaches 99% on 100 held-out random worlds, nh_maze_dict 97% on 60 maze
+# episodes). mask_revisits is single-env only: training.train then defaults to --vec auto.
 
 PushOrient-v0/random_candidates:
   env_kwargs:
@@ -35,6 +38,7 @@ NHUnicycle-v0/random_dict:
   env_kwargs:
     world: random
     obs_type: dict
+    mask_revisits: true
   n_envs: 8
   n_timesteps: !!float 1e6
   policy: 'MultiInputPolicy'
@@ -53,6 +57,7 @@ NHUnicycle-v0/maze_dict:
   env_kwargs:
     world: maze
     obs_type: dict
+    mask_revisits: true
   n_envs: 8
   n_timesteps: !!float 1e6
   policy: 'MultiInputPolicy'
