@@ -145,6 +145,7 @@ class PushOrientEnv(PygameWindow, gym.Env):
     | ``n_angles``       | ``72``           | number of discrete push directions (>= 2)                |
     | ``n_bins``         | ``72``           | resolution of both halves of the observation (>= 2)      |
     | ``obs_type``       | ``"belief"``     | ``"belief"`` or ``"candidates"`` (discrete actions only)  |
+    | ``mask_revisits``  | ``False``        | ``action_masks()`` also rules out pushes back to a stable set of this episode |
     | ``physics``        | ``"analytic"``   | ``"analytic"`` or ``"pymunk"``                           |
     | ``physics_kwargs`` | ``None``         | a dict of ``envs.push_physics.PushSimulator`` arguments; only with ``physics="pymunk"`` |
     | ``render_mode``    | ``None``         | ``"human"`` or ``"rgb_array"``                           |
@@ -184,6 +185,7 @@ class PushOrientEnv(PygameWindow, gym.Env):
         physics_kwargs: dict | None = None,
         render_mode: str | None = None,
         obs_type: str = "belief",
+        mask_revisits: bool = False,
     ):
         self.mode = check_choice(mode, "mode", _MODES)
         self.action_type = check_choice(action_type, "action_type", _ACTION_TYPES)
@@ -193,6 +195,10 @@ class PushOrientEnv(PygameWindow, gym.Env):
         if render_mode is not None:
             check_choice(render_mode, "render_mode", self.metadata["render_modes"])
         self.render_mode = render_mode
+        if not isinstance(mask_revisits, (bool, np.bool_)):
+            raise ValueError(f"mask_revisits must be True or False, got {mask_revisits!r}")
+        self.mask_revisits = bool(mask_revisits)
+        self._seen = None  # the stable sets of this episode, with mask_revisits
         self.physics_kwargs = self._check_physics_kwargs(physics_kwargs)
         if is_random_part(part) and com is not None:
             raise ValueError(f"com must be None with part='random' (a random part's com is its centroid), got {com!r}")
@@ -297,6 +303,7 @@ class PushOrientEnv(PygameWindow, gym.Env):
         else:
             self.orientation = float(self.np_random.uniform(0.0, TWO_PI))
         self.belief = Belief.full(self.transfer)
+        self._seen = set() if self.mask_revisits else None
         self.pushes = 0
         self.last_alpha = None
         self._last_outcome = None
@@ -333,9 +340,21 @@ class PushOrientEnv(PygameWindow, gym.Env):
         """Discrete actions only: ``(n_angles,)`` bools, ``False`` for a push that leaves the set of
         possible stable orientations as it is (``envs.belief.Belief.useful_pushes``): it only turns
         the belief rigidly, so no shortest plan takes it. sb3-contrib's ``MaskablePPO`` reads
-        this method; nothing is masked before the first push. A new array each call."""
+        this method; nothing is masked before the first push. With ``mask_revisits=True`` a push
+        whose outcome is a stable set met earlier in the episode is masked too (it undoes pushes
+        made since: no shortest plan returns to a belief, up to rotation), unless every
+        changing push does. A new array each call."""
         self._check_maskable()
-        return self.belief.useful_pushes(self.n_angles).copy()
+        masks = self.belief.useful_pushes(self.n_angles).copy()
+        if self._seen:
+            b, F, n = self.belief, self.transfer, self.n_angles
+            fresh = masks.copy()
+            for k in np.flatnonzero(masks):
+                if b.push(F, TWO_PI * k / n).indices in self._seen:
+                    fresh[k] = False
+            if fresh.any():
+                masks = fresh
+        return masks
 
     def _check_maskable(self) -> None:
         if self.action_type != "discrete":
@@ -364,6 +383,8 @@ class PushOrientEnv(PygameWindow, gym.Env):
         else:
             self.orientation = predicted
         self.belief = self.belief.push(self.transfer, alpha)
+        if self._seen is not None:
+            self._seen.add(self.belief.indices)
         self.pushes += 1
         self.last_alpha = alpha
         terminated = bool(self.belief.is_oriented())

@@ -83,6 +83,41 @@ def test_masked_policies_never_loop_on_one_push():
             last, done = u.belief.indices, term or trunc
 
 
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 10_000), st.lists(st.integers(0, 35), min_size=1, max_size=20))
+def test_push_orient_mask_revisits_never_returns_to_a_stable_set(seed, choices):
+    """Following the masks (the allowed push nearest each random choice), no stable set comes
+    back in an episode unless every changing push led to one already met."""
+    env = gym.make("PushOrient-v0", part="random", action_type="discrete", n_angles=36, mask_revisits=True)
+    env.reset(seed=seed)
+    u, seen = env.unwrapped, set()
+    for c in choices:
+        m = u.action_masks()
+        useful = u.belief.useful_pushes(36)
+        hemmed = bool(seen) and all(u.belief.push(u.transfer, TWO_PI * k / 36).indices in seen
+                                    for k in np.flatnonzero(useful))
+        k = next(k for k in [(c + i) % 36 for i in range(36)] if m[k])
+        _, _, term, trunc, _ = env.step(k)
+        assert hemmed or u.belief.indices not in seen
+        seen.add(u.belief.indices)
+        if term or trunc:
+            break
+
+
+def test_push_orient_mask_revisits_is_checked_and_single_env_only():
+    with pytest.raises(ValueError, match="mask_revisits"):
+        gym.make("PushOrient-v0", action_type="discrete", mask_revisits="yes")
+    with pytest.raises(ValueError, match="mask_revisits: single-env only"):
+        gym.make_vec("PushOrient-v0", num_envs=2, action_type="discrete", mask_revisits=True)
+    # after one push the only stable set met is the current one, which the plain mask rules out
+    masked, plain = (gym.make("PushOrient-v0", part="rectangle", action_type="discrete", n_angles=8,
+                              mask_revisits=flag) for flag in (True, False))
+    for env in (masked, plain):
+        env.reset(seed=0)
+        env.step(0)
+    assert masked.unwrapped.action_masks().tolist() == plain.unwrapped.action_masks().tolist()
+
+
 # ----------------------------------------------------------------------------- NHUnicycle
 
 

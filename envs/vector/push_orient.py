@@ -28,7 +28,7 @@ seeding stays deterministic.
   (A tuple per env, as Gymnasium batches them, would cost more than the step.)
 - ``info["alpha"]`` is NaN (and ``info["_alpha"]`` False) where no push has been made yet.
 - Same-step autoreset: ``info["final_obs"]`` is an object array as Gymnasium's.
-- ``physics="pymunk"`` is single-env only (``ValueError``); ``render_mode="rgb_array"``
+- ``physics="pymunk"`` and ``mask_revisits=True`` are single-env only (``ValueError``); ``render_mode="rgb_array"``
   returns a tuple of one frame per env (``"human"`` is refused).
 
 ## Arguments
@@ -138,6 +138,9 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             raise TypeError(f"PushOrientVectorEnv got unexpected keyword arguments {sorted(unknown)}")
         if kwargs.get("physics", "analytic") == "pymunk":
             raise ValueError("physics: 'pymunk' is single-env only; use gym.make_vec(..., vectorization_mode='sync')")
+        if kwargs.get("mask_revisits"):
+            raise ValueError("mask_revisits: single-env only (each episode's stable sets are a set); "
+                             "use gym.make_vec(..., vectorization_mode='sync') or training.train --vec dummy")
         if kwargs.get("render_mode") not in (None, "rgb_array"):
             raise ValueError(f"render_mode must be None or 'rgb_array' for the vector env, got "
                              f"{kwargs['render_mode']!r}")

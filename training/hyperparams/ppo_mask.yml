@@ -34,6 +34,29 @@ PushOrient-v0/random_candidates:
   clip_range: 0.2
   policy_kwargs: "dict(hidden=[64, 64])"
 
+# The same with mask_revisits=True: pushes back to a stable set met earlier in the episode are
+# masked too (2-cycles: the remaining failures of the masked agents). Single-env only (--vec auto).
+PushOrient-v0/random_candidates_revisits:
+  env_kwargs:
+    part: random
+    action_type: discrete
+    n_angles: 36
+    obs_type: candidates
+    mask_revisits: true
+  n_envs: 8
+  n_timesteps: !!float 3e5
+  policy: 'training.direction_policy:MaskableCandidatePolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 128
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.95
+  ent_coef: 0.001
+  learning_rate: lin_1e-3
+  clip_range: 0.2
+  policy_kwargs: "dict(hidden=[64, 64])"
+
 NHUnicycle-v0/random_dict:
   env_kwargs:
     world: random
