@@ -13,7 +13,7 @@ deterministic=True) -> (action, None)`` for SB3-style callers.
 - ``RandomPolicy(env, seed)``: uniform actions, reseeded at each reset so runs repeat.
 - ``oracle_for(env)``: the env's oracle planner by env id (``ORACLES``).
 - ``make_policy(spec, env)``: a ``--policies`` item, ``KIND`` or ``KIND=ARG``, built by the
-  kind's entry of ``POLICY_KINDS`` (``oracle``, ``random``, ``greedy``, ``ppo=PATH``).
+  kind's entry of ``POLICY_KINDS`` (``oracle``, ``random``, ``random_masked``, ``greedy``, ``ppo=PATH``).
 
 A new kind of policy is one entry of ``POLICY_KINDS``: a ``PolicyKind`` whose ``build``
 is a callable ``build(env, seed, arg) -> policy`` or its ``"module:function"`` path
@@ -30,7 +30,7 @@ Example::
     >>> parse_policy_spec("greedy=3")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: --policies: unknown policy 'greedy=3'; use oracle, random, greedy, ppo=PATH...
+    ValueError: --policies: unknown policy 'greedy=3'; use oracle, random, random_masked, greedy, ppo=PATH...
 """
 
 from __future__ import annotations
@@ -43,7 +43,8 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["ORACLES", "POLICY_KINDS", "PolicyKind", "Policy", "PPOPolicy", "RandomPolicy", "oracle_for", "make_policy",
+__all__ = ["ORACLES", "POLICY_KINDS", "PolicyKind", "Policy", "PPOPolicy", "RandomPolicy", "MaskedRandomPolicy",
+           "oracle_for", "make_policy",
            "parse_policy_spec", "policy_label", "policy_names", "load_run_config", "load_attr", "env_id_of"]
 
 # env id -> "module:Class" of its oracle planner policy.
@@ -238,6 +239,28 @@ class RandomPolicy:
         return self.act(obs), None
 
 
+class MaskedRandomPolicy(RandomPolicy):
+    """Uniform random actions among those the env's ``action_masks()`` allows: what the masks
+    alone achieve, the reference a masked agent (``MaskablePPO``) is to be read against.
+    Discrete actions only; ``bind(env)`` (``run_episode`` calls it) names the env."""
+
+    def __init__(self, env, seed: int = 0):
+        from gymnasium import spaces
+
+        if not isinstance(env.action_space, spaces.Discrete):
+            raise ValueError(f"random_masked: needs a Discrete action space, got {env.action_space}")
+        super().__init__(env, seed)
+        self._masks = None
+
+    def bind(self, env) -> None:
+        self._masks = env.unwrapped.action_masks
+
+    def act(self, obs=None, info=None):
+        if self._masks is None:
+            raise RuntimeError("random_masked: bind(env) before act()")
+        return int(self.space.sample(mask=self._masks().astype(np.int8)))
+
+
 def oracle_for(env):
     """The oracle planner policy of ``env`` (by its env id); ValueError if it has none."""
     env_id = env_id_of(env)
@@ -279,6 +302,8 @@ class PolicyKind:
 POLICY_KINDS: dict[str, PolicyKind] = {
     "oracle": PolicyKind(build=lambda env, seed, arg: oracle_for(env), colour="tab:green"),
     "random": PolicyKind(build=lambda env, seed, arg: RandomPolicy(env, seed), colour="tab:gray"),
+    # random among the actions the env's action_masks() allows (what the masks alone give)
+    "random_masked": PolicyKind(build=lambda env, seed, arg: MaskedRandomPolicy(env, seed), colour="silver"),
     # one-step lookahead on the exact model (baselines.greedy): orienting envs, NHUnicycle's reactive one
     "greedy": PolicyKind(build="baselines.greedy:greedy_policy", colour="tab:orange"),
     "ppo": PolicyKind(build=_build_ppo, arg="PATH", label=lambda path: f"ppo:{Path(path.rstrip('/')).name}",

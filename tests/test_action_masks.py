@@ -307,3 +307,29 @@ def test_default_vec_falls_back_to_single_envs(tmp_path):
                        "--hyperparams", "n_steps=32", "batch_size=32", "--out", str(out), "--no-progress",
                        "--quiet"]) == 0
     assert json.loads((out / "config.json").read_text())["vec"] == "auto"
+
+
+def test_random_masked_plays_only_allowed_actions():
+    from baselines.episodes import run_episode
+    from baselines.policies import make_policy
+
+    env = gym.make("PushOrient-v0", part="random", action_type="discrete", n_angles=36, mask_revisits=True)
+    policy = make_policy("random_masked", env, seed=0)
+    with pytest.raises(RuntimeError, match="bind"):
+        policy.act()
+    policy.bind(env)
+    for seed in range(10):
+        obs, info = env.reset(seed=seed)
+        policy.reset(obs, info)
+        done = False
+        while not done:
+            mask = env.unwrapped.action_masks()
+            a = policy.act(obs, info)
+            assert mask[a]
+            obs, _, term, trunc, info = env.step(a)
+            done = term or trunc
+    with pytest.raises(ValueError, match="Discrete"):
+        make_policy("random_masked", gym.make("PushOrient-v0"), seed=0)
+    # run_episode binds the env; the same seed plays the same episode
+    a, b = (run_episode(env, make_policy("random_masked", env, seed=0), seed=5) for _ in range(2))
+    assert a["steps"] == b["steps"] and a["success"] == b["success"]
