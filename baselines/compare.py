@@ -137,6 +137,9 @@ def run_comparison(env_id: str, env_kwargs: dict, specs: list[str], episodes: in
         for ep, fields in zip(records[name], extra):
             ep.update(fields)
     meta = {n: {"deterministic": p.deterministic} for n, p in policies.items() if hasattr(p, "deterministic")}
+    for n, p in policies.items():  # the policies that play only the actions action_masks() allows
+        if getattr(p, "masked", False):
+            meta.setdefault(n, {})["masked"] = True
     results = summarize(env_id, env_kwargs, episodes, seed, names, specs, records, meta)
     results["protocol_warnings"] = notes
     if gap:

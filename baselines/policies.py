@@ -132,6 +132,11 @@ class PPOPolicy:
 
         self._masked, self._masks = uses_masks(model), None
 
+    @property
+    def masked(self) -> bool:
+        """Whether the agent plays only the actions the env's ``action_masks()`` allows (MaskablePPO)."""
+        return self._masked
+
     @classmethod
     def load(cls, path, deterministic: bool | None = None, seed: int = 0) -> "PPOPolicy":
         """Load a run folder; ``deterministic=None`` takes ``config.json``'s
@@ -251,6 +256,7 @@ class MaskedRandomPolicy(RandomPolicy):
             raise ValueError(f"random_masked: needs a Discrete action space, got {env.action_space}")
         super().__init__(env, seed)
         self._masks = None
+        self.masked = True
 
     def bind(self, env) -> None:
         self._masks = env.unwrapped.action_masks

@@ -88,7 +88,8 @@ def markdown_table(results: dict) -> str:
              f"{results['seed']}..{results['seed'] + results['episodes'] - 1}", "",
              "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for name, r in results["policies"].items():
-        label = name + (" (sampled actions)" if r.get("deterministic") is False else "")
+        label = name + (" (sampled actions)" if r.get("deterministic") is False else "") + (
+            " (masked)" if r.get("masked") else "")
         cells = [label, _fmt(r["success_rate"]), _interval(r["success_ci"]),
                  _fmt(r["mean_return"])] + [_fmt(r.get(k)) for _, k in cols]
         lines.append("| " + " | ".join(cells) + " |")
@@ -114,7 +115,12 @@ def _actions_note(results: dict) -> list[str]:
     sampled = [n for n, d in rows.items() if not d]
     parts = ([f"most probable (deterministic) for {', '.join(most)}"] if most else []) + (
         [f"sampled for {', '.join(sampled)}"] if sampled else [])
-    return ["", "Learned agents' actions: " + "; ".join(parts) + "."]
+    out = ["", "Learned agents' actions: " + "; ".join(parts) + "."]
+    masked = [n for n, r in results["policies"].items() if r.get("masked")]
+    if masked:
+        out += ["", f"(masked): {', '.join(masked)} play only the actions the env's action_masks() allows "
+                    f"(MaskablePPO; env kwargs as above, e.g. mask_revisits)."]
+    return out
 
 
 def _gap_table(results: dict) -> list[str]:

@@ -4,7 +4,9 @@
 ``training/pretrained/NAME`` it replays the ``training.train`` commands recorded in its
 ``config.json`` (``retrain_commands``: the original run, with ``--out`` redirected and,
 for an agent shipped from a checkpoint, ``--stop-at`` the checkpoint's timestep, so the
-schedules are those of the original run), into ``runs/retrained/NAME``. ``--in-place``
+schedules are those of the original run; an ``--init-from`` source run replayed first, unless
+it is a shipped agent, which a fine-tuned agent starts from as it is), into
+``runs/retrained/NAME``. ``--in-place``
 then copies the new ``model.zip`` / ``vecnormalize.pkl`` / ``config.json`` over the
 shipped ones. PPO on CPU with DummyVecEnv is deterministic for a given seed, torch
 version and thread count, so a retrained agent should match the shipped one.
@@ -76,14 +78,25 @@ def _start_time(run: Path) -> float | None:
         return None
 
 
-def _drop_optimizer_state(path: Path) -> None:
-    from stable_baselines3 import PPO
+def _drop_optimizer_state(path: Path, cfg: dict) -> None:
+    from training.algorithms import load_model
 
-    model = PPO.load(str(path), device="cpu")
+    model = load_model(path, cfg)
     policy = model.policy
     policy.optimizer = policy.optimizer_class(policy.parameters(), lr=model.lr_schedule(1.0),
                                               **policy.optimizer_kwargs)
     model.save(str(path))
+
+
+def _is_shipped(path) -> bool:
+    """Whether an ``--init-from`` path is a folder of ``training/pretrained`` (relative to the
+    repository root, as the recorded commands give it)."""
+    p = Path(path)
+    p = p if p.is_absolute() else PRETRAINED.parent.parent / p
+    try:
+        return p.resolve().parent == PRETRAINED.resolve() and (p / "model.zip").is_file()
+    except OSError:
+        return False
 
 
 def _replay_commands(cfg: dict, out: str, stop_at: int | None) -> list[str]:
@@ -91,6 +104,8 @@ def _replay_commands(cfg: dict, out: str, stop_at: int | None) -> list[str]:
     preceded by those of its ``--init-from`` source (curriculum), recursively."""
     commands, init_out = [], None
     init = cfg.get("init_from")
+    if init and _is_shipped(init["path"]):
+        init = None  # fine-tuned from a shipped agent: the repository has the source itself
     if init:
         if not init.get("config"):
             raise ValueError(f"config.json: the --init-from source {init['path']} has no recorded config")
@@ -139,7 +154,7 @@ def ship(run: str | Path, name: str, source: str = "final", dest_root: Path = PR
         # Adam's moment estimates are two thirds of a checkpoint; an agent shipped for
         # evaluation does not need them (the weights are unchanged; retraining replays the
         # recorded commands rather than resuming).
-        _drop_optimizer_state(dest / "model.zip")
+        _drop_optimizer_state(dest / "model.zip", cfg)
         optimizer_note = "dropped (Adam moments reset to fit 2 MB; weights unchanged)"
     if (dest / "model.zip").stat().st_size > MAX_MODEL_BYTES:
         raise ValueError(f"{model} is {(dest / 'model.zip').stat().st_size} bytes even without its optimizer "
@@ -160,7 +175,8 @@ def ship(run: str | Path, name: str, source: str = "final", dest_root: Path = PR
     init = cfg.get("init_from") or {}
     cfg["total_timesteps"] = int(cfg["timesteps"]) + int(init.get("timesteps") or 0)
     (dest / "config.json").write_text(json.dumps(cfg, indent=2) + "\n")
-    lines = [f"# {name}: PPO on {cfg['env_id']} {json.dumps(cfg['env_kwargs'])}, seed {cfg['seed']}",
+    algo = {"ppo": "PPO", "ppo_mask": "MaskablePPO"}.get(cfg.get("algo", "ppo"), cfg.get("algo"))
+    lines = [f"# {name}: {algo} on {cfg['env_id']} {json.dumps(cfg['env_kwargs'])}, seed {cfg['seed']}",
              f"# shipped from: {cfg['shipped_from']}; timesteps: {cfg['timesteps']} "
              f"({cfg['total_timesteps']} with its --init-from source); wall time {cfg.get('wall_time_s')} s; "
              f"actions: {'most probable' if deterministic else 'sampled'}", "# trained with:"]
@@ -203,7 +219,7 @@ def retrain(names: list[str] | None, out_root: Path, in_place: bool, dry_run: bo
             shipped_from = cfg.get("shipped_from")
             shutil.copyfile(out / "model.zip", folder / "model.zip")
             if (folder / "model.zip").stat().st_size > MAX_MODEL_BYTES:
-                _drop_optimizer_state(folder / "model.zip")
+                _drop_optimizer_state(folder / "model.zip", cfg)
             if (out / "vecnormalize.pkl").is_file():
                 shutil.copyfile(out / "vecnormalize.pkl", folder / "vecnormalize.pkl")
             new = json.loads((out / "config.json").read_text())
