@@ -37,6 +37,8 @@ at seven points between).
 
 from __future__ import annotations
 
+import collections
+import functools
 import math
 
 import numpy as np
@@ -48,7 +50,7 @@ from envs.kinematics import Action, action_velocities
 from . import nhp_search as ks
 
 __all__ = ["COARSE_RES", "COARSE_HEADINGS", "COARSE_DRIFT", "COARSE_DRIFT_COST", "COARSE_REACH", "COARSE_STOP",
-           "FAR", "Lattice", "euclid_estimate", "coarse_cost_to_go", "coarse_edges_kernel", "coarse_cost_to_go_kernel"]
+           "FAR", "FIELD_CACHE", "Lattice", "euclid_estimate", "coarse_cost_to_go", "coarse_edges_kernel", "coarse_cost_to_go_kernel"]
 
 #: Node spacing (m) of the coarse lattice behind the potential heuristic.
 COARSE_RES = 0.25
@@ -65,9 +67,14 @@ COARSE_REACH = 2
 COARSE_STOP = (1.25, 2.0)
 #: The estimate of unreached coarse states: explored last, never pruned.
 FAR = ks.FAR
+#: Coarse fields kept per world (most recently used; about 0.6 MB each on a 10 m x 10 m world).
+FIELD_CACHE = 8
 # Lattice nodes this many COARSE_RES beyond the goal tolerance count as goal nodes.
 _GOAL_SLACK = 0.75
 _HEURISTIC_CODES = {"none": 0, "euclidean": 1, "potential": 2}
+# read-only like the cached fields, so that the compiled search has one signature
+_NO_FIELD = np.full((3, 1, 2, 2), FAR)
+_NO_FIELD.flags.writeable = False
 
 
 def euclid_estimate(dx, dy, th, last, goal_th, tol_pos, tol_th, speed, turn_rate, sp):
@@ -82,17 +89,24 @@ def euclid_estimate(dx, dy, th, last, goal_th, tol_pos, tol_th, speed, turn_rate
 
 def _coarse_moves(speed):
     """(OFF, NOFF, WOFF): per lattice heading, its translation offsets (cells) and their durations."""
-    K, rc = COARSE_HEADINGS, COARSE_RES
-    own = [(int(round(COARSE_REACH * math.cos(TWO_PI * j / K))), int(round(COARSE_REACH * math.sin(TWO_PI * j / K))))
+    return _moves(float(speed), COARSE_HEADINGS, COARSE_RES, COARSE_REACH, COARSE_DRIFT, COARSE_DRIFT_COST)
+
+
+@functools.lru_cache(maxsize=16)
+def _moves(speed, K, rc, reach, drift, drift_cost):
+    own = [(int(round(reach * math.cos(TWO_PI * j / K))), int(round(reach * math.sin(TWO_PI * j / K))))
            for j in range(K)]
-    M = 2 * COARSE_DRIFT + 1
+    M = 2 * drift + 1
     OFF = np.zeros((K, M, 2), np.int64)
     WOFF = np.zeros((K, M))
     for k in range(K):
-        for i, j in enumerate(range(k - COARSE_DRIFT, k + COARSE_DRIFT + 1)):
+        for i, j in enumerate(range(k - drift, k + drift + 1)):
             OFF[k, i] = own[j % K]
-            WOFF[k, i] = math.hypot(*own[j % K]) * rc / speed * (1.0 + (COARSE_DRIFT_COST if j != k else 0.0))
-    return OFF, np.full(K, M, np.int64), WOFF
+            WOFF[k, i] = math.hypot(*own[j % K]) * rc / speed * (1.0 + (drift_cost if j != k else 0.0))
+    out = OFF, np.full(K, M, np.int64), WOFF
+    for arr in out:  # shared by every caller
+        arr.flags.writeable = False
+    return out
 
 
 def coarse_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp, start=None):
@@ -102,6 +116,13 @@ def coarse_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp, start=No
     ``2 pi k / COARSE_HEADINGS``; ``mode`` 0 / 1 / 2: the last action drove forwards / drove
     backwards / turned (any mode for the first action: take the cheapest). With ``start``,
     only states up to ``COARSE_STOP`` of the start's cost are computed (the rest: inf).
+
+    The answer depends on the goal and start only through the goal nodes and the start's
+    plane cell, so it is kept on the world under those (with the footprint's inscribed
+    radius and the costs), for the ``FIELD_CACHE`` most recent: a re-plan to the same goal
+    from the same coarse cell (the benchmark's repeated queries, a policy's re-plan after a
+    small detour) reads it instead of running the Dijkstra again. The array is shared, hence
+    read-only.
     """
     xmin, ymin, xmax, ymax = geo.world.bounds
     rc, K = COARSE_RES, COARSE_HEADINGS
@@ -126,8 +147,21 @@ def coarse_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp, start=No
     else:
         start_plane = min(max(int(round((start[1] - ymin) / rc)), 0), ncy - 1) * ncx + \
             min(max(int(round((start[0] - xmin) / rc)), 0), ncx - 1)
-    return coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, (TWO_PI / K) / turn_rate, max(sp, 0.0),
-                                       goals, start_plane, np.array(COARSE_STOP, dtype=float))
+    turn_cost, sp = (TWO_PI / K) / turn_rate, max(sp, 0.0)
+    key = (geo.footprint.inscribed_radius, rc, OFF.tobytes(), WOFF.tobytes(), goals.tobytes(), start_plane, turn_cost,
+           sp, COARSE_STOP)
+    fields = geo.world.cached(("nhp_coarse_fields",), collections.OrderedDict)
+    D = fields.get(key)
+    if D is None:
+        D = coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, goals, start_plane,
+                                     np.array(COARSE_STOP, dtype=float))
+        D.flags.writeable = False
+        fields[key] = D
+        while len(fields) > FIELD_CACHE:
+            fields.popitem(last=False)
+    else:
+        fields.move_to_end(key)
+    return D
 
 
 def _coarse_edges(geo, ncx, ncy, OFF, NOFF):
@@ -172,7 +206,7 @@ class Lattice:
         self.heuristic = heuristic
         self.grid = np.ascontiguousarray(geo.clearance.values, dtype=float)
         self.discs = np.array(geo.disk_centres, dtype=float).reshape(-1, 2)
-        self.field = np.full((3, 1, 2, 2), FAR)
+        self.field = _NO_FIELD
         LI = np.zeros(ks.N_INTS, np.int64)
         LI[ks.I_NX], LI[ks.I_NY], LI[ks.I_NTH] = self.nx, self.ny, self.nth
         LI[ks.I_HEURISTIC] = _HEURISTIC_CODES[heuristic]
@@ -293,9 +327,11 @@ def coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, g
     The queue is Dial's: a ring of buckets as wide as the lightest positive edge, so a
     node's entry never lands in the bucket being emptied (Dijkstra's order without a heap);
     an entry whose node got cheaper since is skipped, which keeps it exact with zero-cost
-    switches too.
+    switches too. Entries hold (mode * K + heading, plane cell) apart and the ring's length
+    is a power of two, so the loop divides nothing; a translation's source cell is the flat
+    offset away, since ``EV`` is false wherever that offset wraps a row.
     """
-    K = OFF.shape[0]
+    K, M = OFF.shape[0], OFF.shape[1]
     plane = ncx * ncy
     n = 3 * K * plane
     dist = np.full(n, np.inf)
@@ -305,18 +341,26 @@ def coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, g
             w_min, w_max = min(w_min, WOFF[k, j]), max(w_max, WOFF[k, j])
     if sp > 0.0:
         w_min = min(w_min, sp)
-    nb = int(w_max / w_min) + 2
+    inv_w = 1.0 / w_min
+    nb = 1
+    while nb < int(w_max / w_min) + 2:
+        nb *= 2
+    mask = nb - 1
+    DQ = np.empty((K, M), np.int64)
+    for k in range(K):
+        for j in range(M):
+            DQ[k, j] = OFF[k, j, 1] * ncx + OFF[k, j, 0]
     head = np.full(nb, -1, np.int64)
-    # live entries: at most one per edge (each node settles once; five in-edges at most)
     cap = 6 * n + len(goal_nodes)
     nxt = np.empty(cap, np.int64)
-    item = np.empty(cap, np.int64)
+    emk = np.empty(cap, np.int32)
+    ep = np.empty(cap, np.int32)
     val = np.empty(cap)
     free_top, used, live = -1, 0, 0
     for g in goal_nodes:
         if ok[g % plane] and dist[g] > 0.0:
             dist[g] = 0.0
-            item[used], val[used], nxt[used] = g, 0.0, head[0]
+            emk[used], ep[used], val[used], nxt[used] = g // plane, g % plane, 0.0, head[0]
             head[0] = used
             used += 1
             live += 1
@@ -325,46 +369,42 @@ def coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, g
     while live > 0:
         e = head[cur]
         if e < 0:
-            cur = (cur + 1) % nb
+            cur = (cur + 1) & mask
             continue
         head[cur] = nxt[e]
-        u, d = item[e], val[e]
-        nxt[e] = free_top  # recycle the entry
+        mk, p, d = emk[e], ep[e], val[e]
+        nxt[e] = free_top
         free_top = e
         live -= 1
-        if d > dist[u]:
+        if d > dist[mk * plane + p]:
             continue
         if d > stop:
             break
-        m, rest = u // (K * plane), u % (K * plane)
-        k, p = rest // plane, rest % plane
-        iy, ix = p // ncx, p % ncx
+        m = 0 if mk < K else (1 if mk < 2 * K else 2)
+        k = mk - m * K
         if p == start_plane and stop == np.inf:
             stop = reach[0] * d + reach[1]
-        for r in range(9):  # the node's in-edges: translations, turns, mode changes
-            if r < 5:
-                if m < 2:
-                    if r >= NOFF[k]:
+        for r in range(M + 4):
+            if r < M:  # translations into p: from p - o forwards (mode 0), from p + o backwards (mode 1)
+                if m == 2 or r >= NOFF[k]:
+                    continue
+                if m == 0:
+                    q = p - DQ[k, r]
+                    if q < 0 or q >= plane or not EV[k, r, q]:
                         continue
-                    # a translation into p: from p - o forwards (mode 0), from p + o backwards (mode 1)
-                    sgn = -1 if m == 0 else 1
-                    qx, qy = ix + sgn * OFF[k, r, 0], iy + sgn * OFF[k, r, 1]
-                    if qx < 0 or qy < 0 or qx >= ncx or qy >= ncy:
-                        continue
-                    q = qy * ncx + qx
-                    if not EV[k, r, q if m == 0 else p]:
-                        continue
-                    v = (m * K + k) * plane + q
-                    nd = d + WOFF[k, r]
-                elif r < 2:
-                    v = (m * K + (k + (1 if r == 0 else K - 1)) % K) * plane + p
-                    nd = d + turn_cost
                 else:
+                    if not EV[k, r, p]:
+                        continue
+                    q = p + DQ[k, r]
+                v = mk * plane + q
+                nd = d + WOFF[k, r]
+            elif r < M + 2:  # turns
+                if m != 2:
                     continue
-            else:
-                m2 = r - 5
-                if m2 == m or m2 > 2:
-                    continue
+                v = (2 * K + (k + (1 if r == M else K - 1)) % K) * plane + p
+                nd = d + turn_cost
+            else:  # mode changes
+                m2 = (m + 1 + r - M - 2) % 3
                 v = (m2 * K + k) * plane + p
                 nd = d + sp
             if nd < dist[v]:
@@ -375,10 +415,10 @@ def coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, g
                 elif used < cap:
                     e = used
                     used += 1
-                else:  # only zero-cost switches re-settle nodes; never seen, but never overrun
+                else:
                     continue
-                b = int(nd / w_min) % nb
-                item[e], val[e], nxt[e] = v, nd, head[b]
+                b = int(nd * inv_w) & mask
+                emk[e], ep[e], val[e], nxt[e] = v // plane, v % plane, nd, head[b]
                 head[b] = e
                 live += 1
     if stop < np.inf:
@@ -386,4 +426,3 @@ def coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, g
             if dist[v] > stop:
                 dist[v] = np.inf
     return dist.reshape(3, K, ncy, ncx)
-

@@ -77,6 +77,13 @@ class PushOrientEnv(PygameWindow, gym.Env):
 
     An action outside the space (after conversion to its dtype) raises ``ValueError``.
 
+    ## Action Masks
+
+    ``action_masks()`` (discrete actions; sb3-contrib's ``MaskablePPO`` convention) is
+    ``False`` for the pushes that leave the set of possible stable orientations as it is (they
+    only turn the belief rigidly) and, with ``mask_revisits=True``, for those whose outcome is
+    a stable set met earlier in the episode; no shortest plan takes either kind.
+
     ## Observation Space
 
     ``Box(0, 1, (2 * n_bins,), float32)``:
@@ -340,10 +347,8 @@ class PushOrientEnv(PygameWindow, gym.Env):
         """Discrete actions only: ``(n_angles,)`` bools, ``False`` for a push that leaves the set of
         possible stable orientations as it is (``envs.belief.Belief.useful_pushes``): it only turns
         the belief rigidly, so no shortest plan takes it. sb3-contrib's ``MaskablePPO`` reads
-        this method; nothing is masked before the first push. With ``mask_revisits=True`` a push
-        whose outcome is a stable set met earlier in the episode is masked too (it undoes pushes
-        made since: no shortest plan returns to a belief, up to rotation), unless every
-        changing push does. A new array each call."""
+        this method; nothing is masked before the first push. With ``mask_revisits=True`` so is a
+        push back to a stable set met earlier in the episode, unless every changing push is one."""
         self._check_maskable()
         masks = self.belief.useful_pushes(self.n_angles).copy()
         if self._seen:

@@ -190,11 +190,15 @@ def test_shipped_agent_loads_and_beats_random(name):
     assert (PRETRAINED / name / "model.zip").stat().st_size <= 2 * 1024 * 1024
     if cfg["env_id"] == "NHUnicycle-v0" and not _nh_available():
         pytest.skip("NHUnicycle-v0 not available")
-    results, _ = compare.run_comparison(cfg["env_id"], cfg["env_kwargs"], [f"ppo={PRETRAINED / name}", "random"],
-                                        20, 12345, progress=False, gif=False)
+    masked = cfg.get("algo") == "ppo_mask"
+    specs = [f"ppo={PRETRAINED / name}", "random"] + (["random_masked"] if masked else [])
+    results, _ = compare.run_comparison(cfg["env_id"], cfg["env_kwargs"], specs, 20, 12345, progress=False, gif=False)
     ppo, rnd = results["policies"][f"ppo:{name}"], results["policies"]["random"]
     assert ppo["success_rate"] > rnd["success_rate"]
     assert ppo["mean_return"] > rnd["mean_return"]
+    if masked:  # a masked agent plays masked and beats random play among the same allowed actions
+        assert ppo["masked"] and results["policies"]["random_masked"]["masked"]
+        assert ppo["mean_return"] > results["policies"]["random_masked"]["mean_return"]
 
 
 # ----------------------------------------------------------------------------- bad input
