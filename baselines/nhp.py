@@ -44,7 +44,14 @@ cover, see ``baselines.planning``); a motion they cannot prove free is tested la
 when its node is popped, with the models' own exact kernel (``envs.collision.swept_free``
 on the sub-steps ``CollisionChecker.motion_free`` uses). So every motion of a returned
 plan is free by the models' own test or by a proof at least as strict. A goal that even
-the footprint's inscribed disk cannot reach (``baselines.visibility``) is refused at once.
+the footprint's inscribed disk cannot reach (start and goal in different components of
+the world's clearance grid, see ``_disconnected``) is refused at once.
+
+What depends only on the world, the footprint and the goal is computed once and kept on
+the world (``World.cached``): the planner geometry, the grid components, the coarse edges
+and the coarse fields (``baselines.nhp_lattice.coarse_cost_to_go``); the search's
+per-cell arrays are reused between plans. A plan reads these caches and gives the same
+answer as one that built everything afresh (tests).
 
 The lattice (cells, successors, collision look-ups, estimates) is ``baselines.nhp_lattice``;
 this module drives the compiled loop and turns its node arrays into a plan.
@@ -61,6 +68,7 @@ import math
 import time
 
 import numpy as np
+from scipy import ndimage
 
 from envs.angles import wrap_pi_float
 from envs.checks import check_positive
@@ -69,7 +77,6 @@ from envs.kinematics import Action
 from . import nhp_search as nhs
 from .nhp_lattice import COARSE_DRIFT, COARSE_DRIFT_COST, COARSE_HEADINGS, COARSE_RES, Lattice
 from .planning import Budget, PlanResult, check_plan_args, geometry, plan_cost, start_and_goal
-from .visibility import VisibilityGraph
 
 __all__ = ["HEURISTICS", "POTENTIAL_WEIGHT", "COARSE_RES", "COARSE_HEADINGS", "COARSE_DRIFT", "COARSE_DRIFT_COST",
            "plan", "NHPPolicy"]
@@ -106,7 +113,7 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, theta_res=math.radians(
     theta_res = check_positive(theta_res, "theta_res")
     if not isinstance(heuristic, str) or heuristic not in HEURISTICS:
         raise ValueError(f"heuristic: must be one of {HEURISTICS}, got {heuristic!r}")
-    geo = geometry(world, footprint)
+    geo = _geometry(world, footprint)
     start, goal = start_and_goal(geo, start, goal, tol[1])
 
     def result(success, actions, poses, expansions, reason="", **info):
@@ -117,24 +124,15 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, theta_res=math.radians(
                       switch_penalty=sp, tol=tol, heuristic=heuristic, weight=POTENTIAL_WEIGHT)
     if lattice.at_goal(*start):
         return result(True, [], start[None], 0)
-    # A goal the footprint's inscribed disk cannot reach is unreachable (the visibility graph
-    # is built on a superset of the disk's free space, so "disconnected" is a proof).
-    r_in = geo.footprint.inscribed_radius
-    try:
-        bound, _ = world.cached(("visibility", r_in), lambda: VisibilityGraph(world, r_in)).shortest_path(
-            start[:2], goal[:2])
-    except ValueError:
-        bound = 0.0
-    if bound == math.inf:
+    if _disconnected(geo, start, goal):
         return result(False, [], np.zeros((0, 3)), 0,
                       "goal unreachable: no path exists even for the footprint's inscribed disk")
     t1 = time.perf_counter()
     lattice.build_field(geo, start)
     t2 = time.perf_counter()
     found, nodes, budget, exact_checks = _search(lattice, geo.checker, start, Budget(max_expansions, time_limit, t0))
-    # the search loop's own time, apart from the set-up (tables, visibility test, field)
-    info = {"exact_checks": exact_checks, "generated": len(nodes[0]), "lower_bound_m": bound,
-            "field_s": t2 - t1, "search_s": time.perf_counter() - t2}
+    # the search loop's own time, apart from the set-up (tables, connectivity test, field)
+    info = {"exact_checks": exact_checks, "generated": len(nodes[0]), "field_s": t2 - t1, "search_s": time.perf_counter() - t2}
     if found < 0:
         reason = budget.reason or "open list exhausted: the goal is unreachable at this resolution"
         return result(False, [], np.zeros((0, 3)), budget.expansions, reason, **info)
@@ -147,6 +145,45 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, theta_res=math.radians(
             actions.append(int(ACT[n]))
         n = int(PAR[n])
     return result(True, actions[::-1], poses[::-1], budget.expansions, **info)
+
+
+def _geometry(world, footprint):
+    """``planning.geometry``, kept on the world per footprint spec too: building the Footprint
+    that ``geometry`` keys on costs more than a short search (a spec that is not hashable,
+    such as a list of vertices, takes the plain path)."""
+    key = ("nhp_geometry", type(footprint), footprint)  # the type: True == 1 must not share a key
+    try:
+        hash(key)
+    except TypeError:
+        return geometry(world, footprint)
+    return world.cached(key, lambda: geometry(world, footprint))
+
+
+def _disconnected(geo, start, goal) -> bool:
+    """True when no path exists even for the footprint's inscribed disk (a proof; False proves nothing).
+
+    Each point of the bounds belongs to its nearest clearance-grid node (clamped), at most
+    ``margin`` away; clearance is 1-Lipschitz, so the nodes of the cells the disk's free
+    space passes through have clearance >= r - margin, and a path crosses cells through an
+    edge or a corner: start and goal in different 8-connected components of those nodes
+    cannot be joined. From the world's cached grid: no geometry queries.
+    """
+    g, r = geo.clearance, geo.footprint.inscribed_radius
+    xmax, ymax = geo.world.bounds[2:]
+    margin = math.hypot(max(g.res / 2, xmax - g.xs[-1]), max(g.res / 2, ymax - g.ys[-1])) + 1e-9
+    labels = geo.world.cached(("nhp_disk_components", r, g.res), lambda: ndimage.label(
+        g.values >= r - margin, structure=np.ones((3, 3), bool))[0])
+
+    def label(x, y):
+        return labels[min(max(int((y - g.y0) / g.res + 0.5), 0), g.ny - 1),
+                      min(max(int((x - g.x0) / g.res + 0.5), 0), g.nx - 1)]
+
+    return bool(label(*start[:2]) != label(*goal[:2]))
+
+
+#: Spare (closed, best) arrays of the search, by cell count: allocating and filling them
+#: afresh costs about a millisecond on the default grid, more than a short search.
+_SPARE: dict[int, list] = {}
 
 
 def _grow(arrays, cap):
@@ -170,8 +207,11 @@ def _search(lat: Lattice, checker, start, budget: Budget):
     PAR, HN = np.empty(cap, np.int32), np.empty(cap, np.int32)
     ACT, LAZY = np.empty(cap, np.int8), np.empty(cap, np.int8)
     KEY, HS = np.empty(cap, np.int64), np.empty(cap, np.int64)
-    closed = np.zeros(lat.n_cells, np.uint8)
-    best = np.full(lat.n_cells, math.inf)
+    spare = _SPARE.setdefault(lat.n_cells, [])
+    try:
+        closed, best = spare.pop()  # atomic: a thread never gets another's arrays
+    except IndexError:
+        closed, best = np.zeros(lat.n_cells, np.uint8), np.full(lat.n_cells, math.inf)
     X[0], Y[0], TH[0], G[0], PAR[0], ACT[0], LAZY[0] = start[0], start[1], start[2], 0.0, -1, -1, nhs.FREE
     KEY[0] = k0 = lat.cell(*start)
     best[k0] = 0.0
@@ -201,6 +241,10 @@ def _search(lat: Lattice, checker, start, budget: Budget):
                 budget.reason = f"max_expansions={budget.max_expansions} reached"
             break
     n = int(cnt[nhs.C_NODES])
+    # every cell the search wrote is a node's: clean those, and the arrays serve the next search
+    closed[KEY[:n]], best[KEY[:n]] = 0, math.inf
+    if len(spare) < 2:
+        spare.append((closed, best))
     found = int(cnt[nhs.C_FOUND]) if status == nhs.DONE_FOUND else -1
     return found, (X[:n], Y[:n], TH[:n], PAR[:n], ACT[:n]), budget, int(cnt[nhs.C_CHECKS])
 

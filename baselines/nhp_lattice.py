@@ -50,7 +50,7 @@ from envs.kinematics import Action, action_velocities
 from . import nhp_search as ks
 
 __all__ = ["COARSE_RES", "COARSE_HEADINGS", "COARSE_DRIFT", "COARSE_DRIFT_COST", "COARSE_REACH", "COARSE_STOP",
-           "FAR", "FIELD_CACHE", "Lattice", "euclid_estimate", "coarse_cost_to_go", "coarse_edges_kernel", "coarse_cost_to_go_kernel"]
+           "FAR", "FIELD_CACHE", "Lattice", "clear_field_cache", "euclid_estimate", "coarse_cost_to_go", "coarse_edges_kernel", "coarse_cost_to_go_kernel"]
 
 #: Node spacing (m) of the coarse lattice behind the potential heuristic.
 COARSE_RES = 0.25
@@ -162,6 +162,11 @@ def coarse_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp, start=No
     else:
         fields.move_to_end(key)
     return D
+
+
+def clear_field_cache(world) -> None:
+    """Forget the coarse fields kept on ``world`` (the next plan to each goal runs its Dijkstra again)."""
+    world.cached(("nhp_coarse_fields",), collections.OrderedDict).clear()
 
 
 def _coarse_edges(geo, ncx, ncy, OFF, NOFF):

@@ -7,12 +7,14 @@ leaving 1.5 m gaps on alternate sides, a disk robot of radius 0.2 m from one cor
 opposite one, goal tolerance (0.15 m, 7.5 deg)). Each is planned with ``heuristic="none"``
 (the lecture's uniform-cost order: the reference, measured in the same run), ``"euclidean"``
 and the default ``"potential"``, all through the same compiled search loop. Prints, per
-query: wall time, its set-up part (checks, visibility test, coarse field), expansions,
+query: wall time, its set-up part (checks, connectivity test, coarse field), expansions,
 microseconds per expansion (of the search loop alone), cost, the speed-up over "none"
 (goal >= 10x) and the cost ratio to it (goal <= 1.05), the visibility-graph lower bound on
 the path length; "cold" is the first plan in a fresh world object (it builds the
 per-world collision/clearance/coarse-edge tables; numba's compile is excluded by a
-warm-up plan). Then a summary over the corridors (goal <= 0.2 s a plan), a trade-off
+warm-up plan). The "potential" row re-plans the cold plan's query, so it reads the coarse
+field that plan kept on the world; "new-goal" is the same plan with the world's kept
+fields forgotten (``nhp_lattice.clear_field_cache``): the first plan to a goal. Then a summary over the corridors (goal <= 0.2 s a plan), a trade-off
 sweep of ``POTENTIAL_WEIGHT`` and the BFP baseline.
 
 Run: ``python -m benchmarks.bench_nhp [--queries N] [--corridors N] [--worlds maze,forest] [--no-sweep]``.
@@ -28,6 +30,7 @@ import numpy as np
 
 import envs  # noqa: F401
 from baselines import bfp, nhp
+from baselines.nhp_lattice import clear_field_cache
 from baselines.visibility import shortest_path
 from benchmarks.common import best_of, cartpole_steps_per_second
 from envs.footprint import Footprint
@@ -95,6 +98,8 @@ def main(argv=None) -> dict:
         bound, _ = shortest_path(world, start[:2], goal[:2], radius=fp.inscribed_radius)
         cold = nhp.plan(world, start, goal, **kw)  # first plan in this world object: builds its tables
         rows = {h: nhp.plan(world, start, goal, heuristic=h, **kw) for h in ("potential", "euclidean", "none")}
+        clear_field_cache(world)
+        rows["new-goal"] = nhp.plan(world, start, goal, **kw)
         ref = rows["none"]
         for h, r in rows.items():
             speed_up = ref.time_s / r.time_s if r.success else float("nan")
@@ -107,14 +112,18 @@ def main(argv=None) -> dict:
             results[(name, label, h)] = (r.time_s, r.expansions, r.cost)
         print(f"{name:10s} {label:6s} potential cold {cold.time_s:.4f} s")
         results[(name, label, "cold")] = cold.time_s
-    corr = [(results[(n, lb, "potential")], results[(n, lb, "none")]) for n, lb, *_ in all_q if n == "s_corridor"]
-    if corr:
-        t = np.array([p[0] for p, _ in corr])
-        sp = np.array([nn[0] / p[0] for p, nn in corr])
-        cr = np.array([p[2] / nn[2] for p, nn in corr])
-        print(f"S-corridors ({len(corr)}), potential: time median {np.median(t):.4f} s, max {t.max():.4f} s "
-              f"(goal <= 0.2 s); speed-up over none median {np.median(sp):.1f}, min {sp.min():.1f} (goal >= 10); "
-              f"cost/none max {cr.max():.3f} (goal <= 1.05)")
+    for row in ("potential", "new-goal"):
+        corr = [(results[(n, lb, row)], results[(n, lb, "none")]) for n, lb, *_ in all_q if n == "s_corridor"]
+        named = [results[(n, lb, "none")][0] / results[(n, lb, row)][0] for n, lb, *_ in all_q if n != "s_corridor"]
+        if named:
+            print(f"named worlds ({len(named)}), {row}: speed-up over none min {min(named):.1f} (goal >= 10)")
+        if corr:
+            t = np.array([p[0] for p, _ in corr])
+            sp = np.array([nn[0] / p[0] for p, nn in corr])
+            cr = np.array([p[2] / nn[2] for p, nn in corr])
+            print(f"S-corridors ({len(corr)}), {row}: time median {np.median(t):.4f} s, max {t.max():.4f} s "
+                  f"(goal <= 0.2 s); speed-up over none median {np.median(sp):.1f}, min {sp.min():.1f} (goal >= 10); "
+                  f"cost/none max {cr.max():.3f} (goal <= 1.05)")
     if "maze" in args.worlds:
         t = results[("maze", "hard", "potential")][0]
         print(f"maze hard query, potential: {t:.3f} s warm, {results[('maze', 'hard', 'cold')]:.3f} s cold "
