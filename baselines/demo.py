@@ -6,7 +6,8 @@
    designs (``baselines.fences``) of the same parts beside Goldberg's plans.
 3. ``baselines.compare`` on the three environments with the shipped PPO agents
    (``training/pretrained/``) vs the oracle (Goldberg, NHP, the fence design) vs the greedy
-   baseline vs random, on the same held-out seeded episodes (seeds from
+   baseline vs random (and, beside a masked agent, random among the actions its env's
+   ``action_masks()`` allows), on the same held-out seeded episodes (seeds from
    ``baselines.protocol.HELDOUT_SEED_START``): tables printed,
    ``results.json``/``table.md``/pictures under ``OUT/<agent>/``.
 
@@ -37,12 +38,13 @@ COMPARISONS = (
     ("push_orient_pentagon", "PushOrient-v0",
      ("push_orient_pentagon", "push_orient_pentagon_s1", "push_orient_pentagon_s2"), 100, 20),
     ("push_orient_random", "PushOrient-v0", ("push_orient_random",), 100, 20),
-    ("push_orient_candidates", "PushOrient-v0", ("push_orient_candidates", "push_orient_candidates_dagger"), 100, 20),
+    ("push_orient_candidates", "PushOrient-v0",
+     ("push_orient_candidates_masked", "push_orient_candidates", "push_orient_candidates_dagger"), 100, 20),
     ("fence_orient_pentagon", "FenceOrient-v0", ("fence_orient_pentagon",), 100, 20),
     ("nh_maze", "NHUnicycle-v0", ("nh_maze",), 20, 5),
     ("nh_random", "NHUnicycle-v0", ("nh_random",), 20, 5),
-    ("nh_maze_dict", "NHUnicycle-v0", ("nh_maze_dict", "nh_maze_dict_bc"), 20, 5),
-    ("nh_random_dict", "NHUnicycle-v0", ("nh_random_dict", "nh_random_dict_bc"), 20, 5),
+    ("nh_maze_dict", "NHUnicycle-v0", ("nh_maze_dict_masked", "nh_maze_dict", "nh_maze_dict_bc"), 20, 5),
+    ("nh_random_dict", "NHUnicycle-v0", ("nh_random_dict_masked", "nh_random_dict"), 20, 5),
 )
 
 
@@ -104,7 +106,10 @@ def compare_one(title: str, env_id: str, agents, episodes: int, out: Path, gif: 
     from baselines.policies import POLICY_KINDS
 
     greedy = ["greedy"] if "greedy" in POLICY_KINDS else []
-    specs = ["oracle"] + greedy + [f"ppo={PRETRAINED / a}" for a in present] + ["random"]
+    # random play among the allowed actions beside a masked agent: what the masks alone give
+    masked = any(load_run_config(PRETRAINED / a).get("algo") == "ppo_mask" for a in present)
+    specs = ["oracle"] + greedy + [f"ppo={PRETRAINED / a}" for a in present] + (
+        ["random_masked"] if masked else []) + ["random"]
     print(f"== {title}: {env_id} {json.dumps(env_kwargs)}, {episodes} episodes")
     t0 = time.time()
     results, records = run_comparison(env_id, env_kwargs, specs, episodes, seed=HELDOUT_SEED_START,

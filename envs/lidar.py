@@ -193,3 +193,193 @@ def lidar_kernel(x, y, th, seg, rays, max_range, starts):
                 continue
             out[k] = tj / denom
     return out
+
+
+# ---------------------------------------------------------------------------- cell tables
+#: Cell size (m) and number of direction sectors of :func:`lidar_cell_tables`.
+CELL_SIZE = 0.25
+CELL_SECTORS = 64
+# geometric slack of the tables (m, rad): far above rounding, far below any feature
+_SLACK = 1e-6
+
+
+def lidar_cell_tables(world: World, max_range: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                                                np.ndarray]:
+    """``(ok, cpar, offsets, entries, lbs)`` for :func:`lidar_cells_kernel`, cached on the world.
+
+    The bounds are cut into cells of ``CELL_SIZE`` and the directions into ``CELL_SECTORS``
+    sectors; ``entries[offsets[q]:offsets[q + 1]]`` (``q = (iy * nx + ix) * S + sector``) are
+    the edges that a ray from a point of the cell, with a direction in the sector, can meet
+    within ``max_range`` and that face some point of the cell (bound walls always), sorted
+    by ``lbs``, their distance from the cell. ``ok[iy, ix]``: the cell is clear of every
+    obstacle, so that a point in it is outside them all (the culling of back faces holds);
+    ``cpar``: ``(x0, y0, cell, sectors)``.
+    """
+    def build():
+        import shapely
+
+        x0, y0, x1, y1 = world.bounds
+        nx = max(1, math.ceil((x1 - x0) / CELL_SIZE))
+        ny = max(1, math.ceil((y1 - y0) / CELL_SIZE))
+        gx, gy = np.meshgrid(x0 + CELL_SIZE * np.arange(nx), y0 + CELL_SIZE * np.arange(ny))
+        boxes = shapely.box(gx - _SLACK, gy - _SLACK, gx + CELL_SIZE + _SLACK, gy + CELL_SIZE + _SLACK)
+        ok = ~shapely.intersects(boxes, world.union) if world.obstacles else np.ones((ny, nx), dtype=bool)
+        e = world.edges
+        offsets, entries, lbs = _build_cells(e[:, 0, 0].copy(), e[:, 0, 1].copy(), e[:, 1, 0] - e[:, 0, 0],
+                                             e[:, 1, 1] - e[:, 0, 1], 4, x0, y0, CELL_SIZE, nx, ny,
+                                             CELL_SECTORS, float(max_range))
+        return ok, np.array([x0, y0, CELL_SIZE, CELL_SECTORS]), offsets, entries, lbs
+
+    return world.cached(("lidar_cells", float(max_range)), build)
+
+
+@njit
+def _segment_box_distance(ax, ay, bx, by, cx0, cy0, cx1, cy1):
+    """Distance between segment ab and the box [cx0, cx1] x [cy0, cy1] (0 where they meet)."""
+    ex, ey = bx - ax, by - ay
+    # separating axes of a box and a segment: x, y and the segment's normal
+    nx_, ny_ = ey, -ex
+    pa = nx_ * ax + ny_ * ay
+    lo = hi = nx_ * cx0 + ny_ * cy0
+    for px, py in ((cx1, cy0), (cx0, cy1), (cx1, cy1)):
+        v = nx_ * px + ny_ * py
+        lo, hi = min(lo, v), max(hi, v)
+    if not (max(ax, bx) < cx0 or min(ax, bx) > cx1 or max(ay, by) < cy0 or min(ay, by) > cy1
+            or pa < lo or pa > hi):
+        return 0.0
+    best = math.inf
+    for px, py in ((ax, ay), (bx, by)):
+        dx, dy = max(cx0 - px, 0.0, px - cx1), max(cy0 - py, 0.0, py - cy1)
+        best = min(best, dx * dx + dy * dy)
+    e2 = ex * ex + ey * ey
+    for px, py in ((cx0, cy0), (cx1, cy0), (cx0, cy1), (cx1, cy1)):
+        t = min(max(((px - ax) * ex + (py - ay) * ey) / e2, 0.0), 1.0) if e2 > 0.0 else 0.0
+        dx, dy = ax + t * ex - px, ay + t * ey - py
+        best = min(best, dx * dx + dy * dy)
+    return math.sqrt(best)
+
+
+@njit
+def _build_cells(ax, ay, ex, ey, n_walls, x0, y0, h, nx, ny, S, max_range):
+    M = ax.shape[0]
+    cap = 1024
+    entries = np.empty(cap, dtype=np.int64)
+    lbs = np.empty(cap)
+    offsets = np.zeros(nx * ny * S + 1, dtype=np.int64)
+    n = 0
+    w = 2.0 * math.pi / S
+    half = 0.5 * w + _SLACK
+    reach = (max_range + _SLACK) / math.cos(half)  # the sector's triangle holds its arc
+    dist = np.empty(M)
+    order = np.empty(M, dtype=np.int64)
+    for iy in range(ny):
+        for ix in range(nx):
+            cx0, cy0 = x0 + ix * h - _SLACK, y0 + iy * h - _SLACK
+            cx1, cy1 = cx0 + h + 2 * _SLACK, cy0 + h + 2 * _SLACK
+            m = 0
+            for j in range(M):
+                d = _segment_box_distance(ax[j], ay[j], ax[j] + ex[j], ay[j] + ey[j], cx0, cy0, cx1, cy1)
+                if d > max_range + _SLACK:
+                    continue
+                if j >= n_walls:  # a face turned away from the whole cell is culled at run time
+                    back = True
+                    for px, py in ((cx0, cy0), (cx1, cy0), (cx0, cy1), (cx1, cy1)):
+                        if (ax[j] - px) * ey[j] - (ay[j] - py) * ex[j] <= _SLACK:
+                            back = False
+                    if back:
+                        continue
+                k = m  # insertion by distance: the run-time loop stops at the first too far
+                while k > 0 and dist[k - 1] > d:
+                    dist[k], order[k] = dist[k - 1], order[k - 1]
+                    k -= 1
+                dist[k], order[k] = d, j
+                m += 1
+            for sec in range(S):
+                a0, a1 = sec * w - _SLACK, (sec + 1) * w + _SLACK
+                d0x, d0y = reach * math.cos(a0), reach * math.sin(a0)
+                d1x, d1y = reach * math.cos(a1), reach * math.sin(a1)
+                q = (iy * nx + ix) * S + sec
+                for i in range(m):
+                    j = order[i]
+                    bx, by = ax[j] + ex[j], ay[j] + ey[j]
+                    # separating axes of the convex sweep (cell + sector triangle) and the edge
+                    hit = True
+                    for nxa, nya in ((1.0, 0.0), (0.0, 1.0), (-d0y, d0x), (-d1y, d1x),
+                                     (-(d1y - d0y), d1x - d0x), (-ey[j], ex[j])):
+                        c0, c1 = nxa * cx0 + nya * cy0, nxa * cx1 + nya * cy1
+                        c2, c3 = nxa * cx0 + nya * cy1, nxa * cx1 + nya * cy0
+                        t1, t2 = nxa * d0x + nya * d0y, nxa * d1x + nya * d1y
+                        lo = min(c0, c1, c2, c3) + min(0.0, t1, t2)
+                        hi = max(c0, c1, c2, c3) + max(0.0, t1, t2)
+                        pa, pb = nxa * ax[j] + nya * ay[j], nxa * bx + nya * by
+                        sl = _SLACK * (abs(nxa) + abs(nya))
+                        if max(pa, pb) < lo - sl or min(pa, pb) > hi + sl:
+                            hit = False
+                            break
+                    if not hit:
+                        continue
+                    if n == cap:
+                        cap *= 2
+                        entries = np.concatenate((entries, np.empty(cap - n, dtype=np.int64)))
+                        lbs = np.concatenate((lbs, np.empty(cap - n)))
+                    entries[n], lbs[n] = j, dist[i] - _SLACK
+                    n += 1
+                offsets[q + 1] = n
+    return offsets, entries[:n].copy(), lbs[:n].copy()
+
+
+@njit
+def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets, entries, lbs):
+    """:func:`lidar_kernel`'s ranges, to the bit, from the cell tables of :func:`lidar_cell_tables`.
+
+    Each ray tests only its cell and sector's edges, nearest first, with the same arithmetic
+    as ``lidar_kernel``, whose answer is the smallest hit; where two hits (or a hit and
+    ``max_range``) lie within a rounding margin, the order of the tests could decide the last
+    bit, and where the point's cell is not clear of obstacles the culling could differ: there
+    ``lidar_kernel`` itself answers."""
+    ny, nx = ok.shape
+    fx, fy = (x - cpar[0]) / cpar[2], (y - cpar[1]) / cpar[2]
+    if not (fx >= 0.0 and fy >= 0.0 and fx < nx and fy < ny) or not ok[int(fy), int(fx)]:
+        return lidar_kernel(x, y, th, seg, rays, max_range, starts)
+    S = int(cpar[3])
+    base = (int(fy) * nx + int(fx)) * S
+    ax, ay, ex, ey = seg[0], seg[1], seg[2], seg[3]
+    cphi, sphi = rays[0], rays[1]
+    K = cphi.shape[0]
+    n_walls = starts[1]
+    eps = 1e-9 * (1.0 + max_range)
+    out = np.empty(K)
+    c, s = math.cos(th), math.sin(th)
+    thw, sk = th * S / (2.0 * math.pi), S / K
+    for k in range(K):
+        rx = c * cphi[k] - s * sphi[k]
+        ry = s * cphi[k] + c * sphi[k]
+        q = base + int(math.floor(thw + k * sk)) % S
+        best, tie = max_range, False
+        for i in range(offsets[q], offsets[q + 1]):
+            if lbs[i] > best + eps:
+                break
+            j = entries[i]
+            wx, wy = ax[j] - x, ay[j] - y
+            tj = wx * ey[j] - wy * ex[j]
+            if j >= n_walls and tj >= 0.0:
+                continue
+            denom = rx * ey[j] - ry * ex[j]
+            num = wx * ry - wy * rx
+            if denom > 0.0:
+                if tj < 0.0 or num < 0.0 or num > denom:
+                    continue
+            elif denom < 0.0:
+                if tj > 0.0 or num > 0.0 or num < denom:
+                    continue
+            else:
+                continue
+            t = tj / denom
+            if t < best - eps:
+                best, tie = t, False
+            elif t <= best + eps:
+                best, tie = min(best, t), True
+        if tie:
+            return lidar_kernel(x, y, th, seg, rays, max_range, starts)
+        out[k] = best
+    return out
