@@ -23,7 +23,7 @@ import numpy as np
 from .angles import wrap_pi, wrap_pi_float
 from .jit import njit
 
-__all__ = ["Action", "ACTIONS", "INVERSE", "REVISIT_CELL", "action_masks_after", "pose_cell", "action_velocities", "integrate", "integrate_pose",
+__all__ = ["Action", "ACTIONS", "INVERSE", "REVISIT_CELL", "action_masks_after", "pose_cell", "unicycle_masks", "action_velocities", "integrate", "integrate_pose",
            "arc_poses"]
 
 
@@ -78,6 +78,28 @@ def pose_cell(x: float, y: float, theta: float) -> tuple[int, int, int]:
     """
     xy, th = REVISIT_CELL
     return math.floor(x / xy), math.floor(y / xy), math.floor((theta % (2 * math.pi)) / th) % round(2 * math.pi / th)
+
+
+def unicycle_masks(previous, pose, controls, dt: float, motion_free=None, visited=None) -> np.ndarray:
+    """``NHUnicycleEnv.action_masks()``: ``action_masks_after(previous)``; with ``motion_free``
+    (``CollisionChecker.motion_free``) the colliding motions ruled out as well, the undoing one
+    allowed again where it is the only free one; with ``visited`` (a set of ``pose_cell``
+    cells) the moves into those cells too. ``controls[a]`` is action ``a``'s ``(v, omega)``. A
+    rule that would leave no action is dropped (collisions before revisits).
+    """
+    masks = action_masks_after(previous)
+    x, y, th = (float(p) for p in pose)
+    if motion_free is not None:
+        free = np.array([motion_free((x, y, th), v, om, dt) for v, om in controls])
+        masks = masks & free if (masks & free).any() else (free if free.any() else masks)
+    if visited is not None:
+        fresh = masks.copy()
+        for a in np.flatnonzero(masks):
+            if pose_cell(*integrate_pose(x, y, th, *controls[a], dt)) in visited:
+                fresh[a] = False
+        if fresh.any():
+            masks = fresh
+    return masks
 
 
 def action_velocities(action: int, speed: float, turn_rate: float) -> tuple[float, float]:

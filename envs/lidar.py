@@ -213,7 +213,7 @@ def lidar_cell_tables(world: World, max_range: float) -> tuple[np.ndarray, np.nd
     within ``max_range`` and that face some point of the cell (bound walls always), sorted
     by ``lbs``, their distance from the cell. ``ok[iy, ix]``: the cell is clear of every
     obstacle, so that a point in it is outside them all (the culling of back faces holds);
-    ``cpar``: ``(x0, y0, cell, sectors)``.
+    ``cpar``: ``(x0, y0, cell, sectors, nx, ny)`` (``ok`` may be padded past ``nx``, ``ny``).
     """
     def build():
         import shapely
@@ -228,7 +228,7 @@ def lidar_cell_tables(world: World, max_range: float) -> tuple[np.ndarray, np.nd
         offsets, entries, lbs = _build_cells(e[:, 0, 0].copy(), e[:, 0, 1].copy(), e[:, 1, 0] - e[:, 0, 0],
                                              e[:, 1, 1] - e[:, 0, 1], 4, x0, y0, CELL_SIZE, nx, ny,
                                              CELL_SECTORS, float(max_range))
-        return ok, np.array([x0, y0, CELL_SIZE, CELL_SECTORS]), offsets, entries, lbs
+        return ok, np.array([x0, y0, CELL_SIZE, CELL_SECTORS, nx, ny]), offsets, entries, lbs
 
     return world.cached(("lidar_cells", float(max_range)), build)
 
@@ -329,35 +329,58 @@ def _build_cells(ax, ay, ex, ey, n_walls, x0, y0, h, nx, ny, S, max_range):
 
 
 @njit
+def _edge_distance2(x, y, ax, ay, ex, ey):
+    """``lidar_kernel``'s squared distance from (x, y) to an edge (its sort key), the same arithmetic."""
+    wx, wy = ax - x, ay - y
+    e2 = ex * ex + ey * ey
+    t = -(wx * ex + wy * ey) / e2 if e2 > 0.0 else 0.0
+    t = min(max(t, 0.0), 1.0)
+    dx, dy = wx + t * ex, wy + t * ey
+    return dx * dx + dy * dy
+
+
+@njit
 def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets, entries, lbs):
     """:func:`lidar_kernel`'s ranges, to the bit, from the cell tables of :func:`lidar_cell_tables`.
 
-    Each ray tests only its cell and sector's edges, nearest first, with the same arithmetic
-    as ``lidar_kernel``, whose answer is the smallest hit; where two hits (or a hit and
-    ``max_range``) lie within a rounding margin, the order of the tests could decide the last
-    bit, and where the point's cell is not clear of obstacles the culling could differ: there
-    ``lidar_kernel`` itself answers."""
-    ny, nx = ok.shape
+    Each ray tests only its cell and sector's edges, nearest first, with ``lidar_kernel``'s
+    arithmetic. Its answer is the smallest hit, except among hits within a rounding margin
+    of each other (overlapping collinear walls, a ray through a vertex): there the order of
+    its tests decides the last bit, so those hits are replayed in its order (distance from
+    the point, then edge index) through its multiplied-out comparison. Where a hit lies
+    near ``max_range`` or just outside the margin, or the point's cell is not clear of
+    obstacles (the culling of back faces could differ), ``lidar_kernel`` itself answers."""
+    nx, ny = int(cpar[4]), int(cpar[5])
     fx, fy = (x - cpar[0]) / cpar[2], (y - cpar[1]) / cpar[2]
     if not (fx >= 0.0 and fy >= 0.0 and fx < nx and fy < ny) or not ok[int(fy), int(fx)]:
         return lidar_kernel(x, y, th, seg, rays, max_range, starts)
     S = int(cpar[3])
     base = (int(fy) * nx + int(fx)) * S
+    base_end = base + S
     ax, ay, ex, ey = seg[0], seg[1], seg[2], seg[3]
     cphi, sphi = rays[0], rays[1]
     K = cphi.shape[0]
     n_walls = starts[1]
     eps = 1e-9 * (1.0 + max_range)
     out = np.empty(K)
+    hits = np.empty((4, 8))  # the hits near the smallest (t, edge); those replayed (edge, sort key)
+    ht, hj, gj, gd = hits[0], hits[1], hits[2], hits[3]
     c, s = math.cos(th), math.sin(th)
-    thw, sk = th * S / (2.0 * math.pi), S / K
+    # ray k's sector: floor(th / w + k S / K) mod S, with one modulo a pose (the sectors'
+    # slack covers the rounding)
+    thw = th * S / (2.0 * math.pi)
+    s0 = math.floor(thw)
+    frac, sk = thw - s0, S / K
+    base += int(s0) % S
     for k in range(K):
         rx = c * cphi[k] - s * sphi[k]
         ry = s * cphi[k] + c * sphi[k]
-        q = base + int(math.floor(thw + k * sk)) % S
-        best, tie = max_range, False
+        q = base + int(frac + k * sk)
+        if q >= base_end:
+            q -= S
+        best, nh = max_range, 0
         for i in range(offsets[q], offsets[q + 1]):
-            if lbs[i] > best + eps:
+            if lbs[i] > best + 2.0 * eps:
                 break
             j = entries[i]
             wx, wy = ax[j] - x, ay[j] - y
@@ -375,11 +398,40 @@ def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets
             else:
                 continue
             t = tj / denom
-            if t < best - eps:
-                best, tie = t, False
-            elif t <= best + eps:
-                best, tie = min(best, t), True
-        if tie:
+            if t <= best + 2.0 * eps:
+                if nh == ht.shape[0]:
+                    return lidar_kernel(x, y, th, seg, rays, max_range, starts)
+                ht[nh], hj[nh] = t, j
+                nh += 1
+                best = min(best, t)
+        if nh == 0:
+            out[k] = max_range
+            continue
+        if max_range - best <= 2.0 * eps:
             return lidar_kernel(x, y, th, seg, rays, max_range, starts)
+        if nh == 1:  # the usual case: one hit, nothing to replay
+            out[k] = best
+            continue
+        m = 0  # the hits within eps of the smallest, in lidar_kernel's order
+        for i in range(nh):
+            if ht[i] <= best + eps:
+                j = int(hj[i])
+                d = _edge_distance2(x, y, ax[j], ay[j], ex[j], ey[j])
+                p = m
+                while p > 0 and (gd[p - 1] > d or (gd[p - 1] == d and gj[p - 1] > j)):
+                    gj[p], gd[p] = gj[p - 1], gd[p - 1]
+                    p -= 1
+                gj[p], gd[p] = j, d
+                m += 1
+            elif ht[i] <= best + 2.0 * eps:
+                return lidar_kernel(x, y, th, seg, rays, max_range, starts)
+        best = max_range
+        for i in range(m):
+            j = int(gj[i])
+            wx, wy = ax[j] - x, ay[j] - y
+            tj = wx * ey[j] - wy * ex[j]
+            denom = rx * ey[j] - ry * ex[j]
+            if i == 0 or (tj < best * denom if denom > 0.0 else tj > best * denom):
+                best = tj / denom
         out[k] = best
     return out

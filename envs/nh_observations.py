@@ -40,7 +40,7 @@ from .lidar import lidar_kernel, lidar_tables
 from .potential import DistanceField
 from .worlds import World
 
-__all__ = ["OBS_TYPES", "DictObservation", "action_features", "vector_observation_kernel",
+__all__ = ["OBS_TYPES", "DictObservation", "action_features", "vector_observation_kernel", "observation_from_ranges",
            "vector_observations", "vector_observation_space", "egocentric_samples"]
 
 OBS_TYPES = ("vector", "dict")
@@ -58,7 +58,13 @@ _RING_RADIUS = 0.3
 @njit
 def vector_observation_kernel(x, y, th, seg, rays, max_range, starts, gx, gy, gth, diag):
     """The default observation of one pose in one compiled call (reference: tests/reference_kernels.py)."""
-    ranges = lidar_kernel(x, y, th, seg, rays, max_range, starts)
+    return observation_from_ranges(lidar_kernel(x, y, th, seg, rays, max_range, starts), x, y, th, gx, gy, gth,
+                                   max_range, diag)
+
+
+@njit
+def observation_from_ranges(ranges, x, y, th, gx, gy, gth, max_range, diag):
+    """:func:`vector_observation_kernel` from ranges in metres (the vector env computes them from cell tables)."""
     n = ranges.shape[0]
     out = np.empty(n + 5, dtype=np.float32)
     for k in range(n):

@@ -20,7 +20,7 @@ from .checks import check_goal_tolerance, check_int, check_positive
 from .collision import check_pose, collision_checker
 from .footprint import Footprint
 from .grid import connected
-from .kinematics import Action, action_masks_after, action_velocities, integrate_pose, pose_cell
+from .kinematics import Action, action_velocities, integrate_pose, pose_cell, unicycle_masks
 from .lidar import lidar_tables
 from .nh_draw import draw_world_scene
 from .nh_observations import (OBS_TYPES, DictObservation, action_features, vector_observation_kernel,
@@ -73,8 +73,10 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
     for the action that undoes the last one (fwd after rev, ccw after cw: back to the pose of a
     step ago) and, with ``mask_revisits=True``, for each action whose next pose lies in a cell
     the robot has visited this episode (``envs.kinematics.pose_cell``, NHP's 10 cm x 10 cm x
-    5 deg grid, after NHP's rule of never expanding a visited cell); when every such move is
-    visited only the undoing action stays masked. The masks rule out the loops a deterministic
+    5 deg grid, after NHP's rule of never expanding a visited cell); with
+    ``mask_collisions=True``, for each action whose motion would collide (NHP's other pruning
+    rule; the undoing action is allowed again when it is the only free one). A rule that would
+    leave no action is dropped (collisions last). The masks rule out the loops a deterministic
     policy can fall into (a shortest path never undoes its last action).
 
     ## Observation Space
@@ -164,7 +166,7 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
     | goal_tolerance    | (0.2, radians(15))  | (position m, heading rad or None)                |
     | progress_reward, step_cost, goal_bonus, collision_penalty | 1.0, 0.01, 10.0, 10.0 | reward weights (>= 0), see Rewards |
     | obs_type, grid_size, grid_resolution | "vector", 16, 0.25 | "vector" or "dict" (see Observation Space) |
-    | mask_revisits     | False               | ``action_masks()`` also rules out moves into visited cells (see Action Masks) |
+    | mask_revisits, mask_collisions | False, False | ``action_masks()`` also rules out moves into visited cells, colliding moves (see Action Masks) |
     | render_mode       | None                | None, "human" or "rgb_array"                     |
 
     ## Version History
@@ -178,7 +180,8 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
                  max_range: float = 4.0, goal_tolerance: Any = (0.2, math.radians(15)),
                  progress_reward: float = 1.0, step_cost: float = 0.01, goal_bonus: float = 10.0,
                  collision_penalty: float = 10.0, obs_type: str = "vector", grid_size: int = 16,
-                 grid_resolution: float = 0.25, mask_revisits: bool = False, render_mode: str | None = None):
+                 grid_resolution: float = 0.25, mask_revisits: bool = False, mask_collisions: bool = False,
+                 render_mode: str | None = None):
         if render_mode is not None and (not isinstance(render_mode, str)
                                         or render_mode not in self.metadata["render_modes"]):
             raise ValueError(f"render_mode: must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
@@ -186,12 +189,13 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
             raise ValueError(f"action_type: must be 'discrete' or 'continuous', got {action_type!r}")
         if not isinstance(obs_type, str) or obs_type not in OBS_TYPES:
             raise ValueError(f"obs_type: must be one of {OBS_TYPES}, got {obs_type!r}")
-        if not isinstance(mask_revisits, (bool, np.bool_)):
-            raise ValueError(f"mask_revisits: must be True or False, got {mask_revisits!r}")
+        for name, flag in (("mask_revisits", mask_revisits), ("mask_collisions", mask_collisions)):
+            if not isinstance(flag, (bool, np.bool_)):
+                raise ValueError(f"{name}: must be True or False, got {flag!r}")
         self.render_mode = render_mode
         self.action_type = action_type
         self.obs_type = obs_type
-        self.mask_revisits = bool(mask_revisits)
+        self.mask_revisits, self.mask_collisions = bool(mask_revisits), bool(mask_collisions)
         self.speed = check_positive(speed, "speed")
         self.turn_rate = check_positive(turn_rate, "turn_rate")
         self.dt = check_positive(dt, "dt")
@@ -395,16 +399,8 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
         Action Masks."""
         if self.action_type != "discrete":
             raise ValueError(f"action_masks: only discrete actions have masks, action_type={self.action_type!r}")
-        masks = action_masks_after(self._last_mode)
-        if self._visited is not None:
-            x, y, th = (float(p) for p in self.pose)
-            fresh = masks.copy()
-            for a in np.flatnonzero(masks):
-                if pose_cell(*integrate_pose(x, y, th, *self._discrete_controls[a], self.dt)) in self._visited:
-                    fresh[a] = False
-            if fresh.any():  # hemmed in by visited cells: only the undoing action stays masked
-                masks = fresh
-        return masks
+        return unicycle_masks(self._last_mode, self.pose, self._discrete_controls, self.dt,
+                              self.collision_checker.motion_free if self.mask_collisions else None, self._visited)
 
     def _at_goal(self, x: float, y: float, th: float, gx: float, gy: float, gth: float) -> bool:
         dx, dy = gx - x, gy - y

@@ -333,3 +333,36 @@ def test_random_masked_plays_only_allowed_actions():
     # run_episode binds the env; the same seed plays the same episode
     a, b = (run_episode(env, make_policy("random_masked", env, seed=0), seed=5) for _ in range(2))
     assert a["steps"] == b["steps"] and a["success"] == b["success"]
+
+
+def test_mask_collisions_rules_out_colliding_moves():
+    """Facing the left wall 0.15 m short of it, driving on collides: masked; the rest are free."""
+    env = gym.make("NHUnicycle-v0", world="empty", mask_collisions=True)
+    env.reset(seed=0, options={"start": (0.4, 5.0, math.pi), "goal": (5.0, 5.0, 0.0)})
+    u = env.unwrapped
+    free = [u.collision_checker.motion_free(tuple(u.pose), *action_velocities(a, u.speed, u.turn_rate), u.dt)
+            for a in Action]
+    assert not free[Action.FWD]
+    assert u.action_masks().tolist() == [bool(f) for f in free] and u.action_masks()[Action.REV]
+    with pytest.raises(ValueError, match="mask_collisions"):
+        gym.make("NHUnicycle-v0", mask_collisions=None)
+    with pytest.raises(ValueError, match="mask_collisions: single-env only"):
+        gym.make_vec("NHUnicycle-v0", num_envs=2, mask_collisions=True)
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.integers(0, 10_000), st.lists(st.integers(0, 3), min_size=1, max_size=80))
+def test_following_collision_masks_never_collides(seed, choices):
+    env = gym.make("NHUnicycle-v0", world="forest", mask_collisions=True, mask_revisits=True)
+    env.reset(seed=seed)
+    u = env.unwrapped
+    for c in choices:
+        m = u.action_masks()
+        pose = tuple(u.pose)
+        any_free = any(u.collision_checker.motion_free(pose, *action_velocities(a, u.speed, u.turn_rate), u.dt)
+                       for a in Action)
+        a = next(a for a in [(c + i) % 4 for i in range(4)] if m[a])
+        _, _, term, trunc, info = env.step(a)
+        assert not info["collision"] or not any_free
+        if term or trunc:
+            break

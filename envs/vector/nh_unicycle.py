@@ -18,8 +18,8 @@ from ..checks import check_int
 from ..collision import check_pose, collision_checker, sweep_substeps, swept_free
 from ..jit import njit
 from ..kinematics import action_masks_after, action_velocities, arc_poses
-from ..lidar import lidar_tables
-from ..nh_observations import DictObservation, vector_observation_kernel
+from ..lidar import lidar_cell_tables, lidar_cells_kernel, lidar_tables
+from ..nh_observations import DictObservation, observation_from_ranges
 from ..nh_unicycle import FIELD_RES, REWARD_TERMS, NHUnicycleEnv
 from ..potential import DistanceField, distance_fields, field_at_kernel, precompute_distance_rows
 from ..worlds import World, make_world
@@ -42,7 +42,7 @@ _PRECOMPUTE_ENVS = 128
 def _step_kernel(lo, hi, reward, done, act, mask, continuous, controls, speed, turn_rate, dt, margin, R, is_disk,
                  weights, tol, pose, goal, phi, last_mode, path, switches, steps, wid, terms, success, collision,
                  prev, grid, gpar, gn, disk_r, av, an, bv, bn, bh, bk, bbox, bounds,
-                 field, fpar, fn, want_obs, obs, seg, rays, max_range, starts, diag):
+                 field, fpar, fn, want_obs, obs, seg, rays, max_range, starts, diag, cells):
     """One step of envs ``lo:hi`` where ``mask`` (into ``reward``, ``done``); the single env's step,
     statement for statement. Each env touches only its own rows, so blocks of envs may run
     apart (the kernel releases the GIL)."""
@@ -102,16 +102,24 @@ def _step_kernel(lo, hi, reward, done, act, mask, continuous, controls, speed, t
         reward[i] = terms[i, 1] + terms[i, 3] + terms[i, 0] + terms[i, 2]
         done[i] = ok or not free
         if want_obs:
-            obs[i] = vector_observation_kernel(x, y, th, seg[w], rays, max_range, starts[w],
-                                               goal[i, 0], goal[i, 1], goal[i, 2], diag[w])
+            _observe_one(i, w, x, y, th, goal, obs, seg, rays, max_range, starts, diag, cells)
 
 
 @njit
-def _observe_kernel(idx, pose, goal, wid, obs, seg, rays, max_range, starts, diag):
+def _observe_one(i, w, x, y, th, goal, obs, seg, rays, max_range, starts, diag, cells):
+    """The single env's observation (``vector_observation_kernel``) of env ``i``, its lidar from the
+    cell tables (``envs.lidar.lidar_cells_kernel``: the same ranges to the bit)."""
+    ok, cpar, offsets, entries, lbs = cells
+    ranges = lidar_cells_kernel(x, y, th, seg[w], rays, max_range, starts[w], ok[w], cpar[w], offsets[w], entries[w],
+                                lbs[w])
+    obs[i] = observation_from_ranges(ranges, x, y, th, goal[i, 0], goal[i, 1], goal[i, 2], max_range, diag[w])
+
+
+@njit
+def _observe_kernel(idx, pose, goal, wid, obs, seg, rays, max_range, starts, diag, cells):
     for i in idx:
-        w = wid[i]
-        obs[i] = vector_observation_kernel(pose[i, 0], pose[i, 1], pose[i, 2], seg[w], rays, max_range,
-                                           starts[w], goal[i, 0], goal[i, 1], goal[i, 2], diag[w])
+        _observe_one(i, wid[i], pose[i, 0], pose[i, 1], pose[i, 2], goal, obs, seg, rays, max_range, starts, diag,
+                     cells)
 
 
 def _stack(arrays: list[np.ndarray], fill: float) -> np.ndarray:
@@ -190,9 +198,10 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
             raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
         # the single env checks every argument and holds the derived constants
-        if env_kwargs.get("mask_revisits"):
-            raise ValueError("mask_revisits: single-env only (each episode's visited cells are a set); "
-                             "use gym.make_vec(..., vectorization_mode='sync') or training.train --vec dummy")
+        for name in ("mask_revisits", "mask_collisions"):  # masks of the single env's own checks
+            if env_kwargs.get(name):
+                raise ValueError(f"{name}: single-env only; use gym.make_vec(..., vectorization_mode='sync') "
+                                 "or training.train --vec dummy")
         self.env = NHUnicycleEnv(**env_kwargs)
         e = self.env
         self.world_pool = check_int(world_pool, "world_pool", minimum=1)
@@ -266,6 +275,22 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         self._starts = np.stack([_pad_rows(t[2], smax, 0) for t in lt])  # empty rings past the last
         self._rays = lt[0][1]
         self._diag = np.array([math.hypot(w.width, w.height) for w in self._slots])
+        self._cells = self._cell_tables()
+
+    def _cell_tables(self) -> tuple:
+        """The lidar's cell tables of every slot, stacked (``envs.lidar.lidar_cell_tables``). Worth their
+        build (about 40 ms on the maze) only with many envs; otherwise every cell is marked unclear, so
+        that ``lidar_kernel`` answers."""
+        if self.num_envs < _PRECOMPUTE_ENVS or self._dict_obs:
+            blocked = (np.zeros((1, 1), dtype=bool), np.array([0.0, 0.0, 1.0, 1.0, 1.0, 1.0]),
+                       np.zeros(2, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1))
+            tabs = [blocked] * len(self._slots)
+        else:
+            tabs = [lidar_cell_tables(w, self.env.max_range) for w in self._slots]
+        ok = _stack([t[0] for t in tabs], False)
+        n = [max(len(t[k]) for t in tabs) for k in (2, 3, 4)]
+        return (ok, np.stack([t[1] for t in tabs]), *(np.stack([_pad_rows(t[k], n[k - 2], 0) for t in tabs])
+                                                        for k in (2, 3, 4)))
 
     def env_world(self, i: int) -> World:
         """The world env ``i`` runs in this episode."""
@@ -343,7 +368,7 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
             self._path, self._switches, self._steps, self._wid, self._terms, self._success, self._collision,
             self._prev, self._grid, self._gpar, self._gn, self._disk_r, self._av, self._an, self._bv, self._bn,
             self._bh, self._bk, self._bbox, self._bounds, self._field, self._fpar, self._fn, not self._dict_obs,
-            self._obs, self._seg, self._rays, e.max_range, self._starts, self._diag)
+            self._obs, self._seg, self._rays, e.max_range, self._starts, self._diag, self._cells)
         _step_kernel(0, n, *args)
         return reward, done
 
@@ -358,7 +383,7 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         if not self._dict_obs:
             if len(idx):
                 _observe_kernel(np.asarray(idx, dtype=np.int64), self._pose, self._goal, self._wid, self._obs,
-                                self._seg, self._rays, e.max_range, self._starts, self._diag)
+                                self._seg, self._rays, e.max_range, self._starts, self._diag, self._cells)
             return self._obs.copy()
         # the dict layout: envs.nh_observations' batch, one call per world
         out = {k: np.zeros(sp.shape, sp.dtype) for k, sp in self.observation_space.spaces.items()}

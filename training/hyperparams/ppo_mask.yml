@@ -76,6 +76,28 @@ NHUnicycle-v0/random_dict:
   clip_range: 0.2
   policy_kwargs: "dict(features_extractor_class=NHDictFeatures, net_arch=[128, 128])"
 
+# NHP's two pruning rules as masks: visited cells and colliding moves (mask_collisions=True);
+# the revisit-masked agent's remaining failures were collisions the revisit mask pushed it into.
+NHUnicycle-v0/random_dict_pruned:
+  env_kwargs:
+    world: random
+    obs_type: dict
+    mask_revisits: true
+    mask_collisions: true
+  n_envs: 8
+  n_timesteps: !!float 1e6
+  policy: 'MultiInputPolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 5
+  gamma: 0.99
+  gae_lambda: 0.95
+  ent_coef: 0.003
+  learning_rate: lin_5e-4
+  clip_range: 0.2
+  policy_kwargs: "dict(features_extractor_class=NHDictFeatures, net_arch=[128, 128])"
+
 NHUnicycle-v0/maze_dict:
   env_kwargs:
     world: maze
