@@ -13,7 +13,9 @@ pairs: rings out of range and edges out of range or facing away are culled; the 
 nearest first, meet only the rays inside the angle they subtend, and a ray already
 shorter than an edge's distance skips it; the tests are multiplied out, so only a hit
 divides. The ranges agree with the rays x edges reference (``tests/reference_kernels.py``)
-to 1e-12 (tests).
+to 1e-12 (tests). ``lidar_cells_kernel`` gives the same ranges to the bit from per-world
+tables of candidate edges by cell and direction sector (``lidar_cell_tables``, about 40 ms
+to build on the maze): a ray tests one or two edges; the vector env uses it with many envs.
 
 >>> from envs.worlds import World
 >>> lidar(World((0, 0, 10, 10), []), (5.0, 5.0, 0.0), n_rays=4, max_range=20.0).tolist()
@@ -31,7 +33,7 @@ from .checks import check_int, check_positive
 from .jit import njit
 from .worlds import World
 
-__all__ = ["lidar", "lidar_tables", "lidar_kernel"]
+__all__ = ["lidar", "lidar_tables", "lidar_kernel", "lidar_cell_tables", "lidar_cells_kernel"]
 
 
 def lidar_tables(world: World, n_rays: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -70,7 +70,9 @@ def draw_pairs(world: World, checker, starts: list, goals: list,
         k = 32
         cand = rng.uniform(lo, hi, size=(todo.size, k, 3))
         lab, lb = label(cand)
-        good = (lb > need) & checker.poses_free(cand.reshape(-1, 3)).reshape(todo.size, k)
+        good = lb > need
+        flat = good.reshape(-1)  # a view: the footprint test only where the clearance test passed
+        flat[flat] = checker.poses_free(cand.reshape(-1, 3)[flat])
         first = np.argmax(good, axis=1)
         # an env missing both draws its start first, as the single env does, and its goal
         # from the candidates after the start's (independent draws: the same law, one

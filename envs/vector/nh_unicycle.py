@@ -150,7 +150,9 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
     ``swept_free``), the exact arc of ``envs.kinematics``, the field look-up of
     ``envs.potential`` and the observation kernel of ``envs.nh_observations``. From the
     same world, start, goal and actions it returns the single env's observations, rewards,
-    flags and infos exactly (``tests/test_vector_nh_unicycle.py``).
+    flags and infos exactly (``tests/test_vector_nh_unicycle.py``). With 128 envs or more the lidar
+    reads per-world cell tables (``envs.lidar.lidar_cells_kernel``, the same ranges to the bit,
+    ``tests/test_lidar_cells.py``).
 
     ## Spaces, rewards, episode end, info
     The single env's, batched (``batch_space``; ``info`` as ``SyncVectorEnv`` batches it, with
