@@ -40,6 +40,7 @@ from gymnasium import spaces
 
 from envs.angles import TWO_PI
 from envs.belief import Belief
+from envs.checks import check_choice
 
 __all__ = ["OBS_TYPES", "CHANNELS", "candidate_observation_space", "candidate_observation", "check_obs_type"]
 
@@ -51,8 +52,7 @@ CHANNELS = ("normals", "outcomes", "potential")
 
 def check_obs_type(obs_type, action_type: str) -> str:
     """``obs_type`` checked: one of ``OBS_TYPES``; ``"candidates"`` needs discrete actions."""
-    if obs_type not in OBS_TYPES:
-        raise ValueError(f"obs_type must be one of {OBS_TYPES}, got {obs_type!r}")
+    check_choice(obs_type, "obs_type", OBS_TYPES)  # a string first: an array has no truth value
     if obs_type == "candidates" and action_type != "discrete":
         raise ValueError(f"obs_type='candidates' needs action_type='discrete' (a row per grid direction), "
                          f"got action_type={action_type!r}")

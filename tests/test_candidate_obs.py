@@ -152,3 +152,15 @@ def test_bad_obs_type():
         gym.make("PushOrient-v0", obs_type="pixels")
     with pytest.raises(ValueError, match="needs action_type='discrete'"):
         gym.make("PushOrient-v0", obs_type="candidates")
+
+
+def test_obs_type_of_a_wrong_type_is_named():
+    """An array (found by the fuzz test) gets the message naming obs_type, not numpy's
+    ambiguous truth value."""
+    import gymnasium as gym
+    import numpy as np
+    import pytest
+
+    for bad in (np.zeros((2, 2)), ["candidates"], 3, None):
+        with pytest.raises(ValueError, match="obs_type must be one of"):
+            gym.make("PushOrient-v0", action_type="discrete", obs_type=bad)
