@@ -21,7 +21,7 @@ try:  # pragma: no cover - whichever the installation has
 
     #: True when the kernels are compiled.
     HAVE_NUMBA = True
-    njit = numba.njit(cache=True, nogil=True, error_model="numpy")
+    njit = numba.njit(cache=True, nogil=True)
 except ImportError:  # pragma: no cover
     HAVE_NUMBA = False
 

@@ -64,8 +64,10 @@ def action_masks_after(previous) -> np.ndarray:
     return out
 
 
-#: The cells of ``pose_cell``: 10 cm x 10 cm x 5 deg, the visited-cell grid of the NHP planner
-#: (``baselines.nhp.plan``'s ``xy_res`` and ``theta_res``).
+#: The cells of ``pose_cell``: 10 cm x 10 cm x 5 deg, the cell size of the NHP planner's
+#: visited-cell grid (``baselines.nhp.plan``'s ``xy_res`` and ``theta_res``; NHP anchors its grid
+#: at the world's lower corner, this one at the origin: the same cells where the world's bounds
+#: start at multiples of 0.1 m, as the named and random worlds' do).
 REVISIT_CELL = (0.1, math.radians(5))
 
 

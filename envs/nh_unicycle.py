@@ -20,7 +20,7 @@ from .checks import check_goal_tolerance, check_int, check_positive
 from .collision import check_pose, collision_checker
 from .footprint import Footprint
 from .grid import connected
-from .kinematics import Action, action_velocities, integrate_pose, pose_cell, unicycle_masks
+from .kinematics import REVISIT_CELL, Action, action_velocities, integrate_pose, pose_cell, unicycle_masks
 from .lidar import lidar_tables
 from .nh_draw import draw_world_scene
 from .nh_observations import (OBS_TYPES, DictObservation, action_features, vector_observation_kernel,
@@ -77,7 +77,9 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
     ``mask_collisions=True``, for each action whose motion would collide (NHP's other pruning
     rule; the undoing action is allowed again when it is the only free one). A rule that would
     leave no action is dropped (collisions last). The masks rule out the loops a deterministic
-    policy can fall into (a shortest path never undoes its last action).
+    policy can fall into (a shortest path never undoes its last action); without
+    ``mask_collisions`` the undo rule can leave only colliding moves in a dead end, where the
+    undoing move (it retraces a free motion) is the free one.
 
     ## Observation Space
     ``Box(float32)`` of shape ``(n_rays + 5,)``, all entries bounded:
@@ -202,6 +204,10 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
         if self.turn_rate * self.dt > math.pi:
             raise ValueError(f"turn_rate: turn_rate * dt must be at most pi (half a turn a step), "
                              f"got {self.turn_rate} * {self.dt}")
+        step, turn = self.speed * self.dt, self.turn_rate * self.dt
+        if self.mask_revisits and not (step / math.sqrt(2) > REVISIT_CELL[0] and turn > REVISIT_CELL[1]):
+            raise ValueError(f"mask_revisits: every step must leave its cell {REVISIT_CELL} (m, rad): speed * dt "
+                             f"/ sqrt(2) and turn_rate * dt must exceed them, got {step:.3g} m, {turn:.3g} rad")
         self.n_rays = check_int(n_rays, "n_rays", minimum=1)
         if self.n_rays > MAX_RAYS:
             raise ValueError(f"n_rays: must be at most {MAX_RAYS}, got {n_rays!r}")

@@ -366,3 +366,10 @@ def test_following_collision_masks_never_collides(seed, choices):
         assert not info["collision"] or not any_free
         if term or trunc:
             break
+
+
+def test_mask_revisits_needs_steps_that_leave_their_cell():
+    """With a short step every move would stay in the current (visited) cell: refused by name."""
+    with pytest.raises(ValueError, match="mask_revisits: every step must leave its cell"):
+        gym.make("NHUnicycle-v0", mask_revisits=True, dt=0.02)
+    gym.make("NHUnicycle-v0", dt=0.02)  # fine without the mask
