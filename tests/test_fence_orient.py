@@ -17,7 +17,7 @@ from envs.belief import Belief
 from envs.fence_grid import grid_angles, push_direction, shortest_grid_design
 from envs.orienting import push_function
 from envs.parts import PARTS, random_part
-from tests.env_checks import assert_checkers_pass
+from tests.env_checks import assert_checkers_pass, assert_step_accepts_exactly_the_space
 
 VARIANTS = [
     dict(),
@@ -252,16 +252,4 @@ def test_bad_actions_are_refused(kwargs, action):
 def test_step_accepts_exactly_what_the_action_space_contains(action_type, x):
     env = gym.make("FenceOrient-v0", action_type=action_type).unwrapped
     env.reset(seed=0)
-    if action_type == "discrete":
-        action = x if isinstance(x, int) else np.float32(x)
-        inside = isinstance(x, int) and env.action_space.contains(x)
-    else:
-        action = np.array([x], dtype=np.float32)
-        inside = env.action_space.contains(action)
-    try:
-        env.step(action)
-        accepted = True
-    except ValueError as exc:
-        assert "action" in str(exc)
-        accepted = False
-    assert accepted == inside
+    assert_step_accepts_exactly_the_space(env, x, action_type)

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 import envs  # noqa: F401
 from envs.orienting import push_function
 from envs.parts import PARTS
-from tests.env_checks import assert_checkers_pass
+from tests.env_checks import assert_checkers_pass, assert_step_accepts_exactly_the_space
 
 VARIANTS = [
     dict(),
@@ -359,17 +359,4 @@ def test_random_part_refuses_a_com():
 def test_step_accepts_exactly_what_the_action_space_contains(action_type, x):
     env = gym.make("PushOrient-v0", action_type=action_type, n_angles=72).unwrapped
     env.reset(seed=0)
-    space = env.action_space
-    if action_type == "discrete":
-        action = x if isinstance(x, int) else np.float32(x)
-        inside = isinstance(x, int) and space.contains(x)
-    else:
-        action = np.array([x], dtype=np.float32)
-        inside = space.contains(action)
-    try:
-        env.step(action)
-        accepted = True
-    except ValueError as exc:
-        assert "action" in str(exc)
-        accepted = False
-    assert accepted == inside
+    assert_step_accepts_exactly_the_space(env, x, action_type)
