@@ -118,6 +118,35 @@ def test_dagger_aggregates_the_learners_states():
     assert rec["samples"] > 10 * 2  # the expert's episodes and the learner's (>= 1 push each)
 
 
+class _RecordAllowed(gym.Wrapper):
+    """Records, at every step, whether the action played was allowed by the env's masks."""
+
+    def __init__(self, env):
+        super().__init__(env)
+        self.allowed: list[bool] = []
+
+    def step(self, action):
+        self.allowed.append(bool(self.env.unwrapped.action_masks()[int(action)]))
+        return self.env.step(action)
+
+
+def test_dagger_masked_learner_plays_only_allowed_actions():
+    from sb3_contrib import MaskablePPO
+
+    kw = {"part": "random", "action_type": "discrete", "n_angles": 36, "mask_revisits": True}
+    venv = train.make_vec("PushOrient-v0", kw, 2, 0, "dummy")
+    model = MaskablePPO("MlpPolicy", venv, seed=0, device="cpu", policy_kwargs={"net_arch": [16]})
+    env = _RecordAllowed(gym.make("PushOrient-v0", **kw))
+    # control: the same untrained network, unmasked, pushes where the masks say no
+    collect(env, PushOrientExpert(env), 10, seed=0, learner=lambda o, i: int(model.predict(o, deterministic=True)[0]))
+    assert not all(env.allowed)
+    env.allowed.clear()
+    rec = imitation.warm_start(model, venv, env, "dagger", episodes=10, epochs=1, seed=0, rounds=2)
+    assert len(env.allowed) == rec["samples"] > 20
+    # the expert's pushes change the belief; the masked learner plays among the allowed ones
+    assert all(env.allowed)
+
+
 def test_train_cli_warm_start_is_recorded(tmp_path):
     out, dummy = tmp_path / "bc", tmp_path / "dummy"
     assert train.main(["--env", "PushOrient-v0", "--timesteps", "512", "--n-envs", "2", "--seed", "4",

@@ -8,8 +8,10 @@ fine-tunes is exactly the network trained here.
   Goldberg's plan, NHP) plays ``episodes`` episodes; the policy is fit by maximum likelihood
   of the oracle's actions (``-log_prob``) and its value head to the Monte-Carlo returns.
 - **DAgger** (``method="dagger"``, Ross et al. 2011): the BC round, then ``rounds - 1``
-  rounds in which the learner plays (its most probable actions) and the expert labels every
-  state the learner reaches; the policy is refit on all the data so far. The expert must
+  rounds in which the learner plays (its most probable actions; a ``MaskablePPO`` learner among
+  those the env's ``action_masks()`` allows, as it is evaluated) and the expert labels every
+  state the learner reaches; the policy is refit on all the data so far (the labels' likelihood
+  under the unmasked distribution, which raises it under any mask that allows them). The expert must
   answer for states its own plan never visits, so DAgger takes the closed-loop experts of
   ``EXPERTS``: ``act(obs, info)`` must return the expert's action for the env's *current*
   state, whatever led there (``reset(obs, info)`` is called at each episode start).
@@ -318,8 +320,14 @@ def warm_start(model, venv, env, method: str = "bc", episodes: int = 200, epochs
               "batch_size": int(batch_size), "lr": float(lr), "expert_success_rate": float(np.mean(demos.successes)),
               "learner_success_rate": [], "losses": []}
 
+    from training.algorithms import uses_masks
+
+    # a MaskablePPO learner plays as it will be evaluated: among the actions the env allows
+    masks = env.unwrapped.action_masks if uses_masks(model) else None
+
     def learner(obs, info):
-        action, _ = model.predict(_normalized_obs(venv, obs), deterministic=True)
+        kw = {} if masks is None else {"action_masks": masks()}
+        action, _ = model.predict(_normalized_obs(venv, obs), deterministic=True, **kw)
         return int(action) if np.ndim(action) == 0 else action
 
     for r in range(record["rounds"]):
