@@ -34,3 +34,47 @@ def assert_step_accepts_exactly_the_space(env, x, action_type: str) -> None:
         assert "action" in str(exc)
         accepted = False
     assert accepted == inside
+
+
+def assert_threads_change_nothing(make, steps: int = 40, seed: int = 3) -> None:
+    """A native vector env built by ``make(num_threads)`` gives the same observations, rewards,
+    flags and infos with one thread as with three (its blocks of envs on threads), and its copy
+    by pickle (after the threads started) steps on as it does; ``num_threads=0`` is refused."""
+    import pickle
+
+    import numpy as np
+    import pytest
+
+    def flat(x, prefix=""):
+        items = x.items() if isinstance(x, dict) else enumerate(x) if isinstance(x, tuple) else None
+        if items is None:
+            return {prefix: x}
+        out = {}
+        for k, v in items:
+            out.update(flat(v, f"{prefix}{k}/"))
+        return out
+
+    def rollout(vec, n):
+        vec.action_space.seed(seed)
+        out = [flat(vec.reset(seed=seed))]
+        for _ in range(n):
+            out.append(flat(vec.step(vec.action_space.sample())))
+        return out
+
+    one, three = make(1), make(3)
+    assert (one.unwrapped.num_threads, three.unwrapped.num_threads) == (1, 3)
+    for a, b in zip(rollout(one, steps), rollout(three, steps)):
+        assert a.keys() == b.keys()
+        for k in a:
+            if isinstance(a[k], np.ndarray) and a[k].dtype == object:
+                assert [repr(v) for v in a[k]] == [repr(v) for v in b[k]], k
+            else:
+                np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    clone = pickle.loads(pickle.dumps(three.unwrapped))
+    actions = three.action_space.sample()
+    for a, b in zip(flat(three.step(actions)).values(), flat(clone.step(actions)).values()):
+        if not (isinstance(a, np.ndarray) and a.dtype == object):
+            np.testing.assert_array_equal(a, b)
+    one.close(), three.close(), clone.close()
+    with pytest.raises(ValueError, match="num_threads"):
+        make(0)

@@ -147,3 +147,11 @@ def test_render_one_frame_per_env():
     frames = vec.render()
     assert len(frames) == 2 and frames[0].shape == (600, 600, 3) and frames[0].dtype == np.uint8
     vec.close()
+
+
+@pytest.mark.parametrize("world", ["maze", "random"])
+def test_threads_change_nothing(world):
+    from tests.env_checks import assert_threads_change_nothing
+
+    assert_threads_change_nothing(lambda k: NHUnicycleVectorEnv(num_envs=7, world=world, world_pool=2,
+                                                                max_episode_steps=15, num_threads=k))

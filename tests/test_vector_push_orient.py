@@ -171,3 +171,19 @@ def test_spaces_render_and_pickle():
     np.testing.assert_array_equal(clone.step(a)[0], vec.step(a)[0])
     vec.close()
     vec.close()
+
+
+@pytest.mark.parametrize("part", ["pentagon", "random"])
+def test_threads_change_nothing(part):
+    from tests.env_checks import assert_threads_change_nothing
+
+    assert_threads_change_nothing(lambda k: PushOrientVectorEnv(num_envs=7, part=part, action_type="discrete",
+                                                                num_threads=k))
+
+
+def test_default_threads_from_256_envs():
+    from envs.vector.base import MAX_THREADS, THREAD_MIN_ENVS, default_threads
+
+    assert default_threads(THREAD_MIN_ENVS - 1) == 1
+    assert 1 <= default_threads(THREAD_MIN_ENVS) <= MAX_THREADS
+    assert PushOrientVectorEnv(num_envs=8).num_threads == 1

@@ -19,10 +19,18 @@ done at step t returns its reset observation at step t + 1 with reward 0, flags 
 its action ignored) or ``"same_step"`` (it resets inside step t; ``info["final_obs"]``, an
 object array, and ``info["final_info"]`` hold the last observation and info, masked by
 ``"_final_obs"``/``"_final_info"``); truncation after ``max_episode_steps`` steps (None: never).
+
+Threads: a subclass's compiled per-env loops take a block ``lo:hi`` of envs and release the
+GIL (``envs.jit``), and each env writes only its own rows, so :meth:`ArrayVectorEnv.run_blocks`
+runs one block per thread (``num_threads``; by default the machine's cores, at most
+``MAX_THREADS``, from ``THREAD_MIN_ENVS`` envs on: below that a thread's hand-over costs
+more than the loop). The answers do not depend on the number of threads (tests).
 """
 
 from __future__ import annotations
 
+import os
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import numpy as np
@@ -30,9 +38,25 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from ..checks import check_int
 
-__all__ = ["ArrayVectorEnv", "AUTORESET_MODES"]
+__all__ = ["ArrayVectorEnv", "AUTORESET_MODES", "THREAD_MIN_ENVS", "MAX_THREADS", "default_threads"]
 
 AUTORESET_MODES = ("next_step", "same_step")
+#: From this many envs on, ``num_threads=None`` runs the compiled loops on several threads.
+THREAD_MIN_ENVS = 256
+#: The most threads ``num_threads=None`` takes.
+MAX_THREADS = 8
+
+
+def default_threads(num_envs: int) -> int:
+    """``num_threads=None``: the cores this process may use (at most ``MAX_THREADS``) from
+    ``THREAD_MIN_ENVS`` envs on, else 1."""
+    if num_envs < THREAD_MIN_ENVS:
+        return 1
+    try:
+        cores = len(os.sched_getaffinity(0))
+    except AttributeError:  # pragma: no cover - not on Linux
+        cores = os.cpu_count() or 1
+    return max(1, min(cores, MAX_THREADS))
 
 
 class ArrayVectorEnv(VectorEnv):
@@ -40,8 +64,12 @@ class ArrayVectorEnv(VectorEnv):
 
     option_keys: tuple[str, ...] = ()
 
-    def __init__(self, num_envs: int, max_episode_steps: int | None, autoreset_mode: Any = "next_step"):
+    def __init__(self, num_envs: int, max_episode_steps: int | None, autoreset_mode: Any = "next_step",
+                 num_threads: int | None = None):
         self.num_envs = check_int(num_envs, "num_envs", minimum=1)
+        self.num_threads = default_threads(self.num_envs) if num_threads is None else \
+            check_int(num_threads, "num_threads", minimum=1)
+        self._executor: ThreadPoolExecutor | None = None
         if max_episode_steps is not None:
             max_episode_steps = check_int(max_episode_steps, "max_episode_steps", minimum=1)
         self.max_episode_steps = max_episode_steps
@@ -57,6 +85,36 @@ class ArrayVectorEnv(VectorEnv):
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._autoreset = np.zeros(self.num_envs, dtype=bool)
         self._ready = False
+
+    # ------------------------------------------------------------------ threads
+    def run_blocks(self, kernel, *args) -> None:
+        """``kernel(lo, hi, *args)`` over the envs ``0:num_envs`` in ``num_threads`` contiguous
+        blocks, the first on this thread, the others on the pool's (waited for; a kernel's
+        exception is raised here)."""
+        n = self.num_envs
+        k = min(self.num_threads, n)
+        if k <= 1:
+            kernel(0, n, *args)
+            return
+        if self._executor is None:
+            self._executor = ThreadPoolExecutor(k - 1, thread_name_prefix=type(self).__name__)
+        cut = [n * j // k for j in range(k + 1)]
+        futures = [self._executor.submit(kernel, cut[j], cut[j + 1], *args) for j in range(1, k)]
+        try:
+            kernel(cut[0], cut[1], *args)
+        finally:
+            for f in futures:
+                f.result()
+
+    def close_extras(self, **kwargs) -> None:
+        if self._executor is not None:
+            self._executor.shutdown()
+            self._executor = None
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_executor"] = None  # threads do not pickle; a copy starts its own pool when it steps
+        return state
 
     # ------------------------------------------------------------------ options
     def per_env(self, value: Any, name: str, single: Any = None) -> list:

@@ -187,15 +187,18 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
 
     ## Arguments
     ``num_envs``, ``max_episode_steps`` (None: no limit), ``autoreset_mode``, ``world_pool``,
-    and every argument of ``NHUnicycleEnv`` with its default.
+    ``num_threads`` (the step's compiled loop in that many blocks of envs, one per thread;
+    None: ``envs.vector.base.default_threads``, the cores from 256 envs on; the answers are the
+    same for any number), and every argument of ``NHUnicycleEnv`` with its default.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
     option_keys = ("start", "goal", "world")
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 500, autoreset_mode: Any = "next_step",
-                 world_pool: int = 16, render_mode: str | None = None, **env_kwargs):
-        super().__init__(num_envs, max_episode_steps, autoreset_mode)
+                 world_pool: int = 16, render_mode: str | None = None, num_threads: int | None = None,
+                 **env_kwargs):
+        super().__init__(num_envs, max_episode_steps, autoreset_mode, num_threads)
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode: must be None or 'rgb_array', got {render_mode!r}")
         self.render_mode = render_mode
@@ -371,7 +374,7 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
             self._prev, self._grid, self._gpar, self._gn, self._disk_r, self._av, self._an, self._bv, self._bn,
             self._bh, self._bk, self._bbox, self._bounds, self._field, self._fpar, self._fn, not self._dict_obs,
             self._obs, self._seg, self._rays, e.max_range, self._starts, self._diag, self._cells)
-        _step_kernel(0, n, *args)
+        self.run_blocks(_step_kernel, *args)
         return reward, done
 
     def action_masks(self) -> np.ndarray:
@@ -428,6 +431,7 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         return tuple(frames)
 
     def close_extras(self, **kwargs) -> None:
+        super().close_extras(**kwargs)
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None

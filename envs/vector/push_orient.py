@@ -36,7 +36,9 @@ seeding stays deterministic.
 ``num_envs``, ``max_episode_steps`` (20 as registered; ``make_vec`` passes it),
 ``autoreset_mode`` (``"next_step"`` or ``"same_step"``), the single env's kwargs, and for
 random parts ``part_pool_size`` (default ``min(256, 8 * num_envs)``) and ``part_reuse``
-(default 64). ``reset(options=...)`` takes the single env's keys (``"orientation"``,
+(default 64), ``num_threads`` (the push and the observation's bins in that many blocks of
+envs, one per thread; None: ``envs.vector.base.default_threads``, the cores from 256 envs on;
+the answers are the same for any number). ``reset(options=...)`` takes the single env's keys (``"orientation"``,
 ``"part"``, ``"com"``), each one value for every env or a sequence of ``num_envs`` values.
 
 >>> import gymnasium as gym, numpy as np, envs
@@ -131,8 +133,8 @@ class PushOrientVectorEnv(ArrayVectorEnv):
     option_keys = ("orientation", "part", "com")
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 20, autoreset_mode: Any = "next_step",
-                 part_pool_size: int | None = None, part_reuse: int = 64, **kwargs):
-        super().__init__(num_envs, max_episode_steps, autoreset_mode)
+                 part_pool_size: int | None = None, part_reuse: int = 64, num_threads: int | None = None, **kwargs):
+        super().__init__(num_envs, max_episode_steps, autoreset_mode, num_threads)
         unknown = [k for k in kwargs if k not in _SINGLE_KWARGS]
         if unknown:
             raise TypeError(f"PushOrientVectorEnv got unexpected keyword arguments {sorted(unknown)}")
@@ -303,7 +305,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         else:
             alpha = math.pi * actions.reshape(self.num_envs).astype(np.float64)
         t = self._tables
-        push_all(alpha, mask, self._rows, self._theta, self._alpha, self._full, self._bel, self._pushes, self._term,
+        self.run_blocks(push_all, alpha, mask, self._rows, self._theta, self._alpha, self._full, self._bel, self._pushes, self._term,
                  self._belief, t.uf, t.Ms, t.cs, t.stable, t.us, t.ns, t.svs, t.periods, t.separated)
         if self._obs_type == "candidates":
             self._write_obs(np.flatnonzero(mask))
@@ -335,7 +337,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         # updating a kept buffer's bins in place plus a copy (benchmarks/bench_vector.py).
         t = self._tables
         obs = self._blank.copy()
-        mask_bins(self._alpha, self._full, self._bel, self._rows, t.Ms, t.stable, obs)
+        self.run_blocks(mask_bins, self._alpha, self._full, self._bel, self._rows, t.Ms, t.stable, obs)
         return obs
 
     def _check_actions(self, actions: Any) -> np.ndarray:
@@ -388,4 +390,5 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         return tuple(frames)
 
     def close_extras(self, **kwargs) -> None:
+        super().close_extras(**kwargs)
         self._ref.close()

@@ -101,9 +101,9 @@ def _oriented(bel, e, M, n, stable, m, a, T):
 
 
 @njit
-def push_all(alpha, mask, rows, theta, alpha_prev, full, bel, pushes, terminated, belief,
+def push_all(lo, hi, alpha, mask, rows, theta, alpha_prev, full, bel, pushes, terminated, belief,
              uf, Ms, cs, stable, us, ns, svs, periods, separated):
-    """Push every env ``e`` with ``mask[e]`` along ``alpha[e]``: orientation, belief, count,
+    """Push every env ``e`` of ``lo:hi`` with ``mask[e]`` along ``alpha[e]``: orientation, belief, count,
     termination and ``info["belief"]`` rows updated in place
     (``envs.push_orient.PushOrientEnv.step``). The observation is written afterwards into a
     fresh array (``mask_bins``): updating a kept buffer's bins here, in place, then copying it
@@ -111,7 +111,7 @@ def push_all(alpha, mask, rows, theta, alpha_prev, full, bel, pushes, terminated
     new = np.zeros(bel.shape[1], dtype=np.bool_)
     tmp = np.empty(bel.shape[1])
     width = belief.shape[1]
-    for e in range(len(alpha)):
+    for e in range(lo, hi):  # env e writes only its own rows: blocks of envs may run on threads
         if not mask[e]:
             continue
         m = rows[e]
@@ -199,12 +199,12 @@ def _insertion_sort(a, r, k):
 
 
 @njit
-def mask_bins(alpha_prev, full, bel, rows, Ms, stable, obs):
-    """The set bins of ``Belief.mask`` into ``obs[:, :n_bins]``, which must be zero (a full
+def mask_bins(lo, hi, alpha_prev, full, bel, rows, Ms, stable, obs):
+    """The set bins of ``Belief.mask`` into ``obs[lo:hi, :n_bins]``, which must be zero (a full
     belief: every bin)."""
     n_bins = obs.shape[1] // 2
     scale = n_bins / TWO_PI
-    for e in range(len(rows)):
+    for e in range(lo, hi):
         if full[e]:
             for b in range(n_bins):
                 obs[e, b] = 1.0
