@@ -167,7 +167,27 @@ def test_train_cli_warm_start_is_recorded(tmp_path):
     assert cfg["protocol"]["train_seeds"] == {"mode": "streams", "start": 4, "stop": 7}
 
 
+def test_timesteps_zero_is_the_imitation_alone(tmp_path):
+    """--timesteps 0 --warm-start: the source's weights, fit by DAgger, saved and evaluated once;
+    no PPO update (the policy then answers the expert's labels as the fit left it)."""
+    src, out = tmp_path / "src", tmp_path / "dagger"
+    common = ["--env", "PushOrient-v0", "--n-envs", "2", "--eval-episodes", "4", "--no-progress", "--quiet",
+              "--env-kwargs", "part=pentagon", "action_type=discrete", "n_angles=24"]
+    assert train.main([*common, "--timesteps", "256", "--seed", "1", "--out", str(src)]) == 0
+    assert train.main([*common, "--timesteps", "0", "--seed", "2", "--out", str(out), "--init-from", str(src),
+                       "--warm-start", "dagger", "--bc-episodes", "20", "--bc-epochs", "60", "--dagger-rounds", "2"]) == 0
+    cfg = json.loads((out / "config.json").read_text())
+    assert cfg["timesteps"] == 0 and cfg["status"] == "done" and cfg["init_from"]["path"] == str(src)
+    assert cfg["warm_start"]["method"] == "dagger" and cfg["warm_start"]["train_accuracy"] == 1.0
+    curve = (out / "eval" / "curve.csv").read_text().splitlines()
+    assert len(curve) == 2 and curve[1].startswith("0,1.0,")  # one evaluation, at 0 steps: all oriented
+    env = gym.make("PushOrient-v0", **PENTAGON)
+    eps = [run_episode(env, PPOPolicy.load(out), s) for s in range(100_000, 100_010)]
+    assert all(e["success"] and e["pushes"] == 5 for e in eps)
+
+
 @pytest.mark.parametrize("argv, message", [
+    (["--timesteps", "0"], "--timesteps 0: only with --warm-start"),
     (["--warm-start", "bc", "--bc-episodes", "0"], "--bc-episodes must be positive"),
     (["--warm-start", "gail"], "invalid choice"),
 ])

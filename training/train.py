@@ -53,7 +53,9 @@ by one for ``baselines.compare --gap`` (held-out and selection seeds stay disjoi
 Warm start (``training.imitation``): ``--warm-start bc`` fits the policy to
 ``--bc-episodes`` oracle episodes for ``--bc-epochs`` epochs before PPO (``dagger``: then
 ``--dagger-rounds - 1`` rounds of the learner's own episodes, labelled by the expert);
-``config.json``'s ``warm_start`` records how, with the losses.
+``config.json``'s ``warm_start`` records how, with the losses. ``--timesteps 0`` with
+``--warm-start`` stops there: the imitation alone (e.g. DAgger of an ``--init-from`` agent),
+evaluated once on the selection episodes and saved as the run's model.
 """
 
 from __future__ import annotations
@@ -143,7 +145,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m training.train", description=__doc__.split("\n\n")[0])
     p.add_argument("--env", required=True, help="environment id, e.g. PushOrient-v0 or NHUnicycle-v0")
     add_env_kwargs_argument(p, default=[], help="env kwargs, over the YAML's")
-    p.add_argument("--timesteps", type=int, default=None, help="timesteps to train (default: YAML n_timesteps)")
+    p.add_argument("--timesteps", type=int, default=None, help="timesteps to train (default: YAML n_timesteps; 0 with --warm-start: the imitation only)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-envs", type=int, default=None, help="parallel envs (default: YAML n_envs)")
     p.add_argument("--out", default=None, help="run directory (default runs/<env>_<variant>_s<seed>)")
@@ -209,8 +211,10 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         env_kwargs = check_env_kwargs(env_id, {**(entry.get("env_kwargs") or {}), **cli_kwargs})
         kw = ppo_kwargs(entry)
         norm_kw = normalize_kwargs(entry)
-        if args.timesteps is not None and args.timesteps <= 0:
+        if args.timesteps is not None and args.timesteps < 0:
             raise ValueError(f"--timesteps must be positive, got {args.timesteps}")
+        if args.timesteps == 0 and not args.warm_start:
+            raise ValueError("--timesteps 0: only with --warm-start (then the imitation alone is the run)")
         if args.n_envs is not None and args.n_envs <= 0:
             raise ValueError(f"--n-envs must be positive, got {args.n_envs}")
         out = Path(args.out or f"runs/{key.replace('/', '_')}_s{args.seed}")
@@ -253,7 +257,7 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
     from training.evaluation import SeededEvalCallback
 
     torch.set_num_threads(max(1, args.threads))
-    timesteps = args.timesteps or int(float(entry.get("n_timesteps", 100_000)))
+    timesteps = args.timesteps if args.timesteps is not None else int(float(entry.get("n_timesteps", 100_000)))
     out.mkdir(parents=True, exist_ok=True)
     set_random_seed(args.seed)
 
@@ -373,8 +377,16 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
     if args.stop_at is not None:
         callbacks.append(StopAtTimesteps(args.stop_at))
     t0 = time.time()
-    model.learn(total_timesteps=timesteps, callback=CallbackList(callbacks), progress_bar=progress,
-                reset_num_timesteps=not args.resume, tb_log_name="PPO")
+    if timesteps:
+        model.learn(total_timesteps=timesteps, callback=CallbackList(callbacks), progress_bar=progress,
+                    reset_num_timesteps=not args.resume, tb_log_name="PPO")
+    else:  # --timesteps 0: the warm-started policy as it is, evaluated once
+        from stable_baselines3.common.logger import configure
+
+        model.set_logger(configure(str(out / "eval"), []))  # learn() would set one up
+        eval_cb.init_callback(model)
+        eval_cb.evaluate()
+        eval_cb.on_training_end()
     this_run["wall_time_s"] = round(time.time() - t0, 1)
     this_run["finished"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())
 
