@@ -59,7 +59,7 @@ def vector_steps_per_second(env_id: str, num_envs: int, mode: str, kwargs: dict,
 def ppo_steps_per_second(env_id: str, kwargs: dict, vec: str, n_envs: int, timesteps: int) -> float:
     from stable_baselines3 import PPO
 
-    from training.train import make_vec
+    from training.vec import make_vec
 
     venv = make_vec(env_id, kwargs, n_envs, 0, vec)
     policy = "MultiInputPolicy" if isinstance(venv.observation_space, gym.spaces.Dict) else "MlpPolicy"

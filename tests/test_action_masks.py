@@ -299,9 +299,10 @@ def test_mask_revisits_is_checked_and_single_env_only():
 def test_default_vec_falls_back_to_single_envs(tmp_path):
     """--vec defaults to the native vector env only where it exists and takes the kwargs."""
     from training import train
+    from training.vec import native_takes
 
-    assert train._native_takes("PushOrient-v0", {}) and not train._native_takes("FenceOrient-v0", {})
-    assert not train._native_takes("NHUnicycle-v0", {"mask_revisits": True})
+    assert native_takes("PushOrient-v0", {}) and not native_takes("FenceOrient-v0", {})
+    assert not native_takes("NHUnicycle-v0", {"mask_revisits": True})
     out = tmp_path / "fence"
     assert train.main(["--env", "FenceOrient-v0", "--timesteps", "64", "--n-envs", "2", "--eval-episodes", "1",
                        "--hyperparams", "n_steps=32", "batch_size=32", "--out", str(out), "--no-progress",

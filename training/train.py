@@ -71,6 +71,7 @@ from pathlib import Path
 
 from envs.cli import add_env_kwargs_argument, canonical_env_id, check_env_id, check_env_kwargs, parse_env_kwargs
 from training.algorithms import ALGOS, algo_class, algo_of, hyperparams_file, load_model
+from training.vec import env_wrappers, make_vec, native_takes
 from training.hyperparameters import (
     jsonable,
     load_hyperparams,
@@ -108,37 +109,6 @@ def versions() -> dict[str, str]:
     except Exception:  # not installed as a distribution (e.g. running from a checkout)
         pass
     return out
-
-
-def make_vec(env_id: str, env_kwargs: dict, n_envs: int, seed: int, vec_env: str = "native",
-             levels: tuple[int, int] | None = None):
-    """Monitor-wrapped SB3 vector env: ``"native"`` the env's own vector env through
-    ``envs.vector.sb3_vec_env`` (one process, batched steps), ``"subproc"``/``"dummy"`` single envs
-    (``envs:ID`` so that subprocess workers register the ids), ``"auto"`` subproc with >= 4 cores.
-
-    ``levels=(start, stop)`` wraps each single env in ``baselines.protocol.LevelSet`` (not native)."""
-    from stable_baselines3.common.env_util import make_vec_env
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
-
-    if vec_env == "native":
-        if levels is not None:
-            raise ValueError("--vec native: cannot train on --train-levels (LevelSet wraps single envs); "
-                             "use --vec dummy or subproc")
-        from envs.vector import sb3_vec_env
-
-        return sb3_vec_env(canonical_env_id(env_id), n_envs, seed=seed, **env_kwargs)
-    if vec_env == "auto":
-        # Worker processes pay only when there are spare cores for them; on a 2-core machine
-        # the IPC costs more than these cheap envs' steps.
-        vec_env = "subproc" if n_envs > 1 and (os.cpu_count() or 1) >= 4 else "dummy"
-    cls = SubprocVecEnv if vec_env == "subproc" else DummyVecEnv
-    wrapper = {}
-    if levels is not None:
-        from baselines.protocol import LevelSet
-
-        wrapper = {"wrapper_class": LevelSet, "wrapper_kwargs": {"start": levels[0], "stop": levels[1]}}
-    return make_vec_env(f"envs:{canonical_env_id(env_id)}", n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
-                        vec_env_cls=cls, monitor_kwargs={"info_keywords": ("is_success",)}, **wrapper)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -235,7 +205,9 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         from baselines.protocol import protocol_record, train_seeds
 
         n_envs = args.n_envs or int(entry.get("n_envs", 1))
-        vec_kind = args.vec_env or ("auto" if args.train_levels is not None or not _native_takes(env_id, env_kwargs)
+        env_wrappers(entry.get("env_wrapper"))  # a bad entry fails here, by name
+        vec_kind = args.vec_env or ("auto" if args.train_levels is not None or entry.get("env_wrapper")
+                                    or not native_takes(env_id, env_kwargs)
                                     else "native")
         # training streams: one per single env, or the native vector env's one generator
         n_streams = 1 if vec_kind == "native" else n_envs
@@ -263,7 +235,7 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
 
     train = protocol["train_seeds"]
     levels = (train["start"], train["stop"]) if train["mode"] == "levels" else None
-    venv = make_vec(env_id, env_kwargs, n_envs, args.seed, vec_kind, levels)
+    venv = make_vec(env_id, env_kwargs, n_envs, args.seed, vec_kind, levels, entry.get("env_wrapper"))
     if norm_kw is not None:
         if args.resume and (out / "vecnormalize.pkl").is_file():
             venv = VecNormalize.load(str(out / "vecnormalize.pkl"), venv)
@@ -397,24 +369,6 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
     venv.close()
     print(f"saved {out / 'model.zip'} after {model.num_timesteps} timesteps ({this_run['wall_time_s']:.0f} s)")
     return 0
-
-
-def _native_takes(env_id: str, env_kwargs: dict) -> bool:
-    """Whether the env has a native vector env and it takes these kwargs (some are single-env
-    only, e.g. NHUnicycle-v0's ``mask_revisits``, PushOrient-v0's ``physics="pymunk"``): else
-    the default ``--vec`` is ``auto`` (single envs)."""
-    import gymnasium as gym
-
-    if gym.spec(canonical_env_id(env_id)).vector_entry_point is None:  # FenceOrient-v0: none
-        return False
-    try:
-        gym.make_vec(canonical_env_id(env_id), num_envs=1, vectorization_mode="vector_entry_point",
-                     **env_kwargs).close()
-    except ValueError as exc:
-        if "single-env only" in str(exc):
-            return False
-        raise
-    return True
 
 
 def resolve_init(path: str) -> dict:

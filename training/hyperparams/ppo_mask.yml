@@ -57,6 +57,32 @@ PushOrient-v0/random_candidates_revisits:
   clip_range: 0.2
   policy_kwargs: "dict(hidden=[64, 64])"
 
+# The same with a curriculum over part complexity (training.curriculum.HardParts): half the
+# resets draw random parts until their shortest plan has >= 7 grid pushes (about 4% of random
+# parts do), so the long plans of near-symmetric parts are practised. Single envs only.
+PushOrient-v0/random_candidates_revisits_hard:
+  env_kwargs:
+    part: random
+    action_type: discrete
+    n_angles: 36
+    obs_type: candidates
+    mask_revisits: true
+  env_wrapper:
+    - training.curriculum.HardParts: {min_pushes: 7, p: 0.5}
+  n_envs: 8
+  n_timesteps: !!float 3e5
+  policy: 'training.direction_policy:MaskableCandidatePolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 128
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.95
+  ent_coef: 0.001
+  learning_rate: lin_1e-3
+  clip_range: 0.2
+  policy_kwargs: "dict(hidden=[64, 64])"
+
 NHUnicycle-v0/random_dict:
   env_kwargs:
     world: random
