@@ -143,12 +143,16 @@ class TrainingEpisodes(gym.Wrapper):
     Levels: the level ``start + j`` (``j`` below the number of levels). Streams: episode
     ``j // n`` of stream ``j % n`` (``n`` streams), replayed by resetting, which is exact
     because the envs draw only at reset. A ``"vector"`` record is refused (ValueError): its
-    episodes are not single-env episodes."""
+    episodes are not single-env episodes; so is one whose envs an ``env_wrapper`` redrew
+    (``training.curriculum``: its extra resets and draws are not replayed here)."""
 
     def __init__(self, env: gym.Env, record: dict):
         if record["mode"] not in ("levels", "streams"):
             raise ValueError(f"record: {record['mode']!r} training episodes cannot be replayed one by one "
                              f"(train with --train-levels, or --vec dummy, for a gap)")
+        if record.get("env_wrapper"):
+            raise ValueError(f"record: training episodes drawn through env_wrapper {record['env_wrapper']!r} "
+                             "cannot be replayed one by one")
         super().__init__(env)
         self.record = dict(record)
         self.count = self.record["stop"] - self.record["start"]

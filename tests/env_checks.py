@@ -72,9 +72,13 @@ def assert_threads_change_nothing(make, steps: int = 40, seed: int = 3) -> None:
                 np.testing.assert_array_equal(a[k], b[k], err_msg=k)
     clone = pickle.loads(pickle.dumps(three.unwrapped))
     actions = three.action_space.sample()
-    for a, b in zip(flat(three.step(actions)).values(), flat(clone.step(actions)).values()):
-        if not (isinstance(a, np.ndarray) and a.dtype == object):
-            np.testing.assert_array_equal(a, b)
+    a, b = flat(three.step(actions)), flat(clone.step(actions))
+    assert a.keys() == b.keys()
+    for k in a:
+        if isinstance(a[k], np.ndarray) and a[k].dtype == object:
+            assert [repr(v) for v in a[k]] == [repr(v) for v in b[k]], k
+        else:
+            np.testing.assert_array_equal(a[k], b[k], err_msg=k)
     one.close(), three.close(), clone.close()
     with pytest.raises(ValueError, match="num_threads"):
         make(0)

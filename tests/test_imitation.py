@@ -134,7 +134,9 @@ def test_dagger_masked_learner_plays_only_allowed_actions():
     from sb3_contrib import MaskablePPO
 
     kw = {"part": "random", "action_type": "discrete", "n_angles": 36, "mask_revisits": True}
-    venv = train.make_vec("PushOrient-v0", kw, 2, 0, "dummy")
+    from training.vec import make_vec
+
+    venv = make_vec("PushOrient-v0", kw, 2, 0, "dummy")
     model = MaskablePPO("MlpPolicy", venv, seed=0, device="cpu", policy_kwargs={"net_arch": [16]})
     env = _RecordAllowed(gym.make("PushOrient-v0", **kw))
     # control: the same untrained network, unmasked, pushes where the masks say no

@@ -11,7 +11,10 @@ fine-tunes is exactly the network trained here.
   rounds in which the learner plays (its most probable actions; a ``MaskablePPO`` learner among
   those the env's ``action_masks()`` allows, as it is evaluated) and the expert labels every
   state the learner reaches; the policy is refit on all the data so far (the labels' likelihood
-  under the unmasked distribution, which raises it under any mask that allows them). The expert must
+  under the unmasked distribution, which raises it under any mask that allows them). A label
+  the learner's mask forbids (the expert's shortest continuation goes back through a state the
+  learner visited: about 5% of a masked PushOrient round) is kept: it lowers the other
+  actions' odds and the mask removes it at play; ``train_accuracy`` is of the unmasked argmax. The expert must
   answer for states its own plan never visits, so DAgger takes the closed-loop experts of
   ``EXPERTS``: ``act(obs, info)`` must return the expert's action for the env's *current*
   state, whatever led there (``reset(obs, info)`` is called at each episode start).
@@ -323,7 +326,7 @@ def warm_start(model, venv, env, method: str = "bc", episodes: int = 200, epochs
     from training.algorithms import uses_masks
 
     # a MaskablePPO learner plays as it will be evaluated: among the actions the env allows
-    masks = env.unwrapped.action_masks if uses_masks(model) else None
+    masks = env.get_wrapper_attr("action_masks") if uses_masks(model) else None
 
     def learner(obs, info):
         kw = {} if masks is None else {"action_masks": masks()}

@@ -173,8 +173,8 @@ def trial_argv(spec: dict, trial: dict, out: Path, stage: dict | None = None, ti
     argv = ["--env", spec["env"], "--seed", str(trial["seed"]), "--out", str(out), "--no-progress", "--quiet"]
     if env_kwargs:
         argv += ["--env-kwargs", *_literal_items(env_kwargs)]
-    steps = timesteps or part.get("timesteps")
-    if steps:
+    steps = timesteps if timesteps is not None else part.get("timesteps")
+    if steps is not None:  # 0: a warm start alone (training.train --timesteps 0 --warm-start)
         argv += ["--timesteps", str(int(float(steps)))]
     if part.get("stop_at") and not timesteps:
         argv += ["--stop-at", str(int(part["stop_at"]))]

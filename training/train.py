@@ -71,7 +71,6 @@ from pathlib import Path
 
 from envs.cli import add_env_kwargs_argument, canonical_env_id, check_env_id, check_env_kwargs, parse_env_kwargs
 from training.algorithms import ALGOS, algo_class, algo_of, hyperparams_file, load_model
-from training.vec import env_wrappers, make_vec, native_takes
 from training.hyperparameters import (
     jsonable,
     load_hyperparams,
@@ -79,6 +78,7 @@ from training.hyperparameters import (
     policy_class,
     ppo_kwargs,
 )
+from training.vec import env_wrappers, make_vec, native_takes
 
 __all__ = ["build_parser", "main", "make_vec", "resolve_init", "versions"]
 
@@ -115,7 +115,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="python -m training.train", description=__doc__.split("\n\n")[0])
     p.add_argument("--env", required=True, help="environment id, e.g. PushOrient-v0 or NHUnicycle-v0")
     add_env_kwargs_argument(p, default=[], help="env kwargs, over the YAML's")
-    p.add_argument("--timesteps", type=int, default=None, help="timesteps to train (default: YAML n_timesteps; 0 with --warm-start: the imitation only)")
+    p.add_argument("--timesteps", type=int, default=None,
+                   help="timesteps to train (default: YAML n_timesteps; 0 with --warm-start: the imitation only)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--n-envs", type=int, default=None, help="parallel envs (default: YAML n_envs)")
     p.add_argument("--out", default=None, help="run directory (default runs/<env>_<variant>_s<seed>)")
@@ -182,7 +183,7 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         kw = ppo_kwargs(entry)
         norm_kw = normalize_kwargs(entry)
         if args.timesteps is not None and args.timesteps < 0:
-            raise ValueError(f"--timesteps must be positive, got {args.timesteps}")
+            raise ValueError(f"--timesteps must be >= 0, got {args.timesteps}")
         if args.timesteps == 0 and not args.warm_start:
             raise ValueError("--timesteps 0: only with --warm-start (then the imitation alone is the run)")
         if args.n_envs is not None and args.n_envs <= 0:
@@ -205,7 +206,13 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         from baselines.protocol import protocol_record, train_seeds
 
         n_envs = args.n_envs or int(entry.get("n_envs", 1))
-        env_wrappers(entry.get("env_wrapper"))  # a bad entry fails here, by name
+        wrappers = env_wrappers(entry.get("env_wrapper"))  # a bad entry fails here, by name
+        if wrappers and args.train_levels is not None:
+            raise ValueError("--train-levels: cannot be combined with the hyperparameters' env_wrapper "
+                             "(a curriculum redraws episodes; a level set fixes them)")
+        if wrappers and args.vec_env == "native":
+            raise ValueError("--vec native: the hyperparameters' env_wrapper wraps single envs; "
+                             "use --vec dummy or subproc")
         vec_kind = args.vec_env or ("auto" if args.train_levels is not None or entry.get("env_wrapper")
                                     or not native_takes(env_id, env_kwargs)
                                     else "native")
@@ -213,10 +220,15 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         n_streams = 1 if vec_kind == "native" else n_envs
         protocol = protocol_record(train_seeds(args.seed, n_streams + (1 if args.warm_start else 0), args.train_levels,
                                                args.level_start, vector=vec_kind == "native"), args.eval_episodes)
+        if entry.get("env_wrapper"):  # its redraws are part of the training episodes (no --gap replay)
+            protocol["train_seeds"]["env_wrapper"] = jsonable(entry["env_wrapper"])
         # Fail on bad env kwargs here, with the env's own message, not inside a worker.
         import gymnasium as gym
 
-        gym.make(env_id, **env_kwargs).close()
+        probe = gym.make(env_id, **env_kwargs)
+        for cls, kw_ in wrappers:  # the wrappers' own checks, here rather than in a worker
+            probe = cls(probe, **kw_)
+        probe.close()
     except (ValueError, TypeError) as exc:
         _fail(parser, exc)
 
@@ -358,6 +370,8 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         model.set_logger(configure(str(out / "eval"), []))  # learn() would set one up
         eval_cb.init_callback(model)
         eval_cb.evaluate()
+        if eval_cb.callback_after_eval is not None:  # a sweep's trial reports this evaluation
+            eval_cb.callback_after_eval.on_step()
         eval_cb.on_training_end()
     this_run["wall_time_s"] = round(time.time() - t0, 1)
     this_run["finished"] = time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime())

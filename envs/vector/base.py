@@ -22,9 +22,10 @@ object array, and ``info["final_info"]`` hold the last observation and info, mas
 
 Threads: a subclass's compiled per-env loops take a block ``lo:hi`` of envs and release the
 GIL (``envs.jit``), and each env writes only its own rows, so :meth:`ArrayVectorEnv.run_blocks`
-runs one block per thread (``num_threads``; by default the machine's cores, at most
-``MAX_THREADS``, from ``THREAD_MIN_ENVS`` envs on: below that a thread's hand-over costs
-more than the loop). The answers do not depend on the number of threads (tests).
+runs one block per thread (``num_threads``; by default the cores this process may use, at
+most ``MAX_THREADS``, from ``THREAD_MIN_ENVS`` envs on: below that a thread's hand-over costs
+more than the loop; pass ``num_threads=1`` where processes share the cores, e.g. many Ray
+runners). The answers do not depend on the number of threads (tests).
 """
 
 from __future__ import annotations
@@ -70,6 +71,7 @@ class ArrayVectorEnv(VectorEnv):
         self.num_threads = default_threads(self.num_envs) if num_threads is None else \
             check_int(num_threads, "num_threads", minimum=1)
         self._executor: ThreadPoolExecutor | None = None
+        self._workers = 0
         if max_episode_steps is not None:
             max_episode_steps = check_int(max_episode_steps, "max_episode_steps", minimum=1)
         self.max_episode_steps = max_episode_steps
@@ -96,15 +98,21 @@ class ArrayVectorEnv(VectorEnv):
         if k <= 1:
             kernel(0, n, *args)
             return
-        if self._executor is None:
+        if self._executor is None or self._workers != k - 1:  # first use, or num_threads changed
+            if self._executor is not None:
+                self._executor.shutdown()
             self._executor = ThreadPoolExecutor(k - 1, thread_name_prefix=type(self).__name__)
+            self._workers = k - 1
         cut = [n * j // k for j in range(k + 1)]
         futures = [self._executor.submit(kernel, cut[j], cut[j + 1], *args) for j in range(1, k)]
         try:
             kernel(cut[0], cut[1], *args)
-        finally:
-            for f in futures:
-                f.result()
+        except BaseException:
+            for f in futures:  # the workers' blocks finish (they write the same arrays), then this raises
+                f.exception()
+            raise
+        for f in futures:
+            f.result()
 
     def close_extras(self, **kwargs) -> None:
         if self._executor is not None:

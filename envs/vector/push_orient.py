@@ -305,8 +305,9 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         else:
             alpha = math.pi * actions.reshape(self.num_envs).astype(np.float64)
         t = self._tables
-        self.run_blocks(push_all, alpha, mask, self._rows, self._theta, self._alpha, self._full, self._bel, self._pushes, self._term,
-                 self._belief, t.uf, t.Ms, t.cs, t.stable, t.us, t.ns, t.svs, t.periods, t.separated)
+        self.run_blocks(push_all, alpha, mask, self._rows, self._theta, self._alpha, self._full, self._bel,
+                        self._pushes, self._term, self._belief, t.uf, t.Ms, t.cs, t.stable, t.us, t.ns, t.svs,
+                        t.periods, t.separated)
         if self._obs_type == "candidates":
             self._write_obs(np.flatnonzero(mask))
         return np.full(self.num_envs, -1.0), self._term.copy()
