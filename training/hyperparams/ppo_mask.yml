@@ -59,7 +59,9 @@ PushOrient-v0/random_candidates_revisits:
 
 # The same with a curriculum over part complexity (training.curriculum.HardParts): half the
 # resets draw random parts until their shortest plan has >= 7 grid pushes (about 4% of random
-# parts do), so the long plans of near-symmetric parts are practised. Single envs only.
+# parts do), so long plans are practised. Single envs only. Measured: 100k steps from
+# push_orient_candidates_masked (lr lin_2e-4) kept 100% on the selection episodes (1.15x the
+# grid optimum) but left near-regular parts, whose plans need up to 14 pushes, at 87%.
 PushOrient-v0/random_candidates_revisits_hard:
   env_kwargs:
     part: random
