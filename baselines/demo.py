@@ -44,7 +44,7 @@ COMPARISONS = (
     ("nh_maze", "NHUnicycle-v0", ("nh_maze",), 20, 5),
     ("nh_random", "NHUnicycle-v0", ("nh_random",), 20, 5),
     ("nh_maze_dict", "NHUnicycle-v0", ("nh_maze_dict_masked", "nh_maze_dict", "nh_maze_dict_bc"), 20, 5),
-    ("nh_random_dict", "NHUnicycle-v0", ("nh_random_dict_masked", "nh_random_dict"), 20, 5),
+    ("nh_random_dict", "NHUnicycle-v0", ("nh_random_dict_dagger", "nh_random_dict_masked", "nh_random_dict"), 20, 5),
 )
 
 

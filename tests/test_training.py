@@ -267,6 +267,19 @@ def test_init_from_a_checkpoint_records_the_curriculum(smoke_run, tmp_path):
     assert "--init-from runs/retrained/ft__init" in second and "--out runs/retrained/ft" in second
 
 
+def test_a_shipped_source_counts_its_own_sources(smoke_run, tmp_path):
+    """total_timesteps of an agent fine-tuned from a shipped, itself fine-tuned, agent: all stages."""
+    first = retrain_pretrained.ship(smoke_run, "a", dest_root=tmp_path / "pretrained")
+    run = tmp_path / "b"
+    assert _train(run, "--init-from", str(first)) == 0
+    second = retrain_pretrained.ship(run, "b", dest_root=tmp_path / "pretrained")
+    run2 = tmp_path / "c"
+    assert _train(run2, "--init-from", str(second)) == 0
+    third = json.loads((retrain_pretrained.ship(run2, "c", dest_root=tmp_path / "pretrained") / "config.json")
+                       .read_text())
+    assert third["total_timesteps"] == 3 * 512
+
+
 # ----------------------------------------------------------------------------- bad input
 
 

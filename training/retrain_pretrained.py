@@ -173,13 +173,17 @@ def ship(run: str | Path, name: str, source: str = "final", dest_root: Path = PR
             # a run stopped early never wrote its wall time: checkpoint time - start time
             cfg["wall_time_s"] = round(model.stat().st_mtime - started, 1)
     init = cfg.get("init_from") or {}
-    cfg["total_timesteps"] = int(cfg["timesteps"]) + int(init.get("timesteps") or 0)
+    # a shipped source counts its own sources too (its config's total_timesteps)
+    source_steps = (init.get("config") or {}).get("total_timesteps") or init.get("timesteps") or 0
+    cfg["total_timesteps"] = int(cfg["timesteps"]) + int(source_steps)
     (dest / "config.json").write_text(json.dumps(cfg, indent=2) + "\n")
     algo = {"ppo": "PPO", "ppo_mask": "MaskablePPO"}.get(cfg.get("algo", "ppo"), cfg.get("algo"))
+    warm = cfg.get("warm_start") or {}
+    warm_note = f" (+ {warm['wall_time_s']} s of {warm['method']} warm start)" if warm.get("wall_time_s") else ""
     lines = [f"# {name}: {algo} on {cfg['env_id']} {json.dumps(cfg['env_kwargs'])}, seed {cfg['seed']}",
              f"# shipped from: {cfg['shipped_from']}; timesteps: {cfg['timesteps']} "
-             f"({cfg['total_timesteps']} with its --init-from source); wall time {cfg.get('wall_time_s')} s; "
-             f"actions: {'most probable' if deterministic else 'sampled'}", "# trained with:"]
+             f"({cfg['total_timesteps']} with its --init-from source); wall time {cfg.get('wall_time_s')} s"
+             f"{warm_note}; actions: {'most probable' if deterministic else 'sampled'}", "# trained with:"]
     lines += [r["command"] for r in cfg["runs"]]
     lines += ["# reproduce (make train runs these):"] + retrain
     (dest / "COMMAND.txt").write_text("\n".join(lines) + "\n")
