@@ -6,8 +6,9 @@ Prints, in one run (``python -m benchmarks.bench_vector``):
    "vector_entry_point")``: PushOrient-v0 with a fixed part and with random parts,
    NHUnicycle-v0 on the maze) at 1, 64 and 1024 envs beside ``CartPoleVectorEnv`` at the same
    size, and the ratio (targets at 1024 envs: PushOrient fixed >= 1.0x, random >= 0.1x,
-   NHUnicycle maze >= 0.1x); at 1024 envs the native envs run on the machine's cores
-   (``num_threads``' default), so each also gets a row with ``num_threads=1``;
+   NHUnicycle maze >= 0.1x); at 1024 envs NHUnicycle runs on the machine's cores
+   (``num_threads``' default; PushOrient keeps one thread), so each env also gets a row with
+   ``num_threads=1`` and, where it differs, one with the cores;
 2. the same with ``vectorization_mode="sync"`` (Python loops over single envs) beside
    CartPole-v1's ``SyncVectorEnv``;
 3. PPO training throughput (timesteps/s of ``model.learn``) with ``--vec native`` against
@@ -111,11 +112,15 @@ def main(argv: list[str] | None = None) -> None:
                 cells.append(f"{rate:,.0f} ({rate / ref:.2f}x){note}")
             tgt = f" target at 1024: >= {target}x" if mode == "vector_entry_point" else ""
             print(f"| {label} | " + " | ".join(cells) + f" |{tgt}")
-            if mode == "vector_entry_point":  # the default runs 1024 envs on the cores: without threads
+            if mode == "vector_entry_point":  # 1024 envs with one thread and with the cores
                 n = SIZES[-1]
-                rate = vector_steps_per_second(env_id, n, mode, {**kw, "num_threads": 1}, args.budget, args.repeats)
-                print(f"| {label}, num_threads=1 | " + " | ".join("-" for _ in SIZES[:-1])
-                      + f" | {rate:,.0f} ({rate / cart[n]:.2f}x) |")
+                from envs.vector.base import default_threads
+
+                for k in sorted({1, default_threads(n)}):
+                    rate = vector_steps_per_second(env_id, n, mode, {**kw, "num_threads": k}, args.budget,
+                                                   args.repeats)
+                    print(f"| {label}, num_threads={k} | " + " | ".join("-" for _ in SIZES[:-1])
+                          + f" | {rate:,.0f} ({rate / cart[n]:.2f}x) |")
 
     if args.no_ppo:
         return

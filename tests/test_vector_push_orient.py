@@ -187,3 +187,7 @@ def test_default_threads_from_256_envs():
     assert default_threads(THREAD_MIN_ENVS - 1) == 1
     assert 1 <= default_threads(THREAD_MIN_ENVS) <= MAX_THREADS
     assert PushOrientVectorEnv(num_envs=8).num_threads == 1
+    assert PushOrientVectorEnv(num_envs=THREAD_MIN_ENVS).num_threads == 1  # measured slower with threads
+    from envs.vector.nh_unicycle import NHUnicycleVectorEnv
+
+    assert NHUnicycleVectorEnv.threads_by_default

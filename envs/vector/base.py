@@ -22,10 +22,11 @@ object array, and ``info["final_info"]`` hold the last observation and info, mas
 
 Threads: a subclass's compiled per-env loops take a block ``lo:hi`` of envs and release the
 GIL (``envs.jit``), and each env writes only its own rows, so :meth:`ArrayVectorEnv.run_blocks`
-runs one block per thread (``num_threads``; by default the cores this process may use, at
-most ``MAX_THREADS``, from ``THREAD_MIN_ENVS`` envs on: below that a thread's hand-over costs
-more than the loop; pass ``num_threads=1`` where processes share the cores, e.g. many Ray
-runners). The answers do not depend on the number of threads (tests).
+runs one block per thread (``num_threads``; by default, for a subclass whose
+``threads_by_default`` is True, the cores this process may use, at most ``MAX_THREADS``, from
+``THREAD_MIN_ENVS`` envs on: below that a thread's hand-over costs more than the loop; pass
+``num_threads=1`` where processes share the cores, e.g. many Ray runners). The answers do not
+depend on the number of threads (tests).
 """
 
 from __future__ import annotations
@@ -64,12 +65,17 @@ class ArrayVectorEnv(VectorEnv):
     """State in arrays, batched hooks (see the module docstring); autoreset and time limit here."""
 
     option_keys: tuple[str, ...] = ()
+    #: Whether ``num_threads=None`` may use several threads (a subclass whose step is too cheap
+    #: per env for a thread hand-over to pay says False).
+    threads_by_default = True
 
     def __init__(self, num_envs: int, max_episode_steps: int | None, autoreset_mode: Any = "next_step",
                  num_threads: int | None = None):
         self.num_envs = check_int(num_envs, "num_envs", minimum=1)
-        self.num_threads = default_threads(self.num_envs) if num_threads is None else \
-            check_int(num_threads, "num_threads", minimum=1)
+        if num_threads is None:
+            self.num_threads = default_threads(self.num_envs) if self.threads_by_default else 1
+        else:
+            self.num_threads = check_int(num_threads, "num_threads", minimum=1)
         self._executor: ThreadPoolExecutor | None = None
         self._workers = 0
         if max_episode_steps is not None:

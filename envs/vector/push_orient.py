@@ -37,8 +37,8 @@ seeding stays deterministic.
 ``autoreset_mode`` (``"next_step"`` or ``"same_step"``), the single env's kwargs, and for
 random parts ``part_pool_size`` (default ``min(256, 8 * num_envs)``) and ``part_reuse``
 (default 64), ``num_threads`` (the push and the observation's bins in that many blocks of
-envs, one per thread; None: ``envs.vector.base.default_threads``, the cores from 256 envs on;
-the answers are the same for any number). ``reset(options=...)`` takes the single env's keys (``"orientation"``,
+envs, one per thread; None: one, since at 1024 envs on 2 cores two threads measured slower
+than one; the answers are the same for any number). ``reset(options=...)`` takes the single env's keys (``"orientation"``,
 ``"part"``, ``"com"``), each one value for every env or a sequence of ``num_envs`` values.
 
 >>> import gymnasium as gym, numpy as np, envs
@@ -131,6 +131,9 @@ class PushOrientVectorEnv(ArrayVectorEnv):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
     option_keys = ("orientation", "part", "com")
+    # measured (benchmarks/bench_vector.py, 1024 envs, 2 cores): a push costs ~0.4 us an env, so
+    # two threads are slower than one (0.50-0.56x CartPoleVectorEnv against 0.61-0.63x)
+    threads_by_default = False
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 20, autoreset_mode: Any = "next_step",
                  part_pool_size: int | None = None, part_reuse: int = 64, num_threads: int | None = None, **kwargs):
