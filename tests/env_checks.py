@@ -61,24 +61,21 @@ def assert_threads_change_nothing(make, steps: int = 40, seed: int = 3) -> None:
             out.append(flat(vec.step(vec.action_space.sample())))
         return out
 
-    one, three = make(1), make(3)
-    assert (one.unwrapped.num_threads, three.unwrapped.num_threads) == (1, 3)
-    for a, b in zip(rollout(one, steps), rollout(three, steps)):
+    def same(a, b):
         assert a.keys() == b.keys()
         for k in a:
             if isinstance(a[k], np.ndarray) and a[k].dtype == object:
                 assert [repr(v) for v in a[k]] == [repr(v) for v in b[k]], k
             else:
                 np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+    one, three = make(1), make(3)
+    assert (one.unwrapped.num_threads, three.unwrapped.num_threads) == (1, 3)
+    for a, b in zip(rollout(one, steps), rollout(three, steps)):
+        same(a, b)
     clone = pickle.loads(pickle.dumps(three.unwrapped))
     actions = three.action_space.sample()
-    a, b = flat(three.step(actions)), flat(clone.step(actions))
-    assert a.keys() == b.keys()
-    for k in a:
-        if isinstance(a[k], np.ndarray) and a[k].dtype == object:
-            assert [repr(v) for v in a[k]] == [repr(v) for v in b[k]], k
-        else:
-            np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+    same(flat(three.step(actions)), flat(clone.step(actions)))
     one.close(), three.close(), clone.close()
     with pytest.raises(ValueError, match="num_threads"):
         make(0)
