@@ -197,3 +197,39 @@ def test_bad_warm_start_flags(argv, message, capsys, tmp_path):
     with pytest.raises(SystemExit):
         train.main(["--env", "PushOrient-v0", "--out", str(tmp_path / "x"), *argv])
     assert message in capsys.readouterr().err
+
+
+def test_optimal_actions_are_the_shortest_plans_first_pushes():
+    env = gym.make("PushOrient-v0", part="random", action_type="discrete", n_angles=36)
+    expert = PushOrientExpert(env)
+    obs, info = env.reset(seed=4)
+    expert.reset(obs, info)
+    assert expert.optimal_actions().all()  # the whole circle: every push is push 0 rotated
+    obs, *_ = env.step(expert.act(obs, info))
+    while not env.unwrapped.belief.is_oriented():
+        best, d = expert.optimal_actions(), expert.distance()
+        assert best[expert.act()] and 0 < best.sum() < 36
+        for a in range(36):  # exactly the pushes after which the expert needs one push fewer
+            probe = gym.make("PushOrient-v0", part=env.unwrapped.part, action_type="discrete", n_angles=36)
+            probe.reset(seed=0)
+            probe.unwrapped.belief, probe.unwrapped.orientation = env.unwrapped.belief, env.unwrapped.orientation
+            probe.step(a)
+            assert best[a] == (PushOrientExpert(probe).distance() == d - 1), a
+        env.step(expert.act())
+
+
+def test_set_labels_are_collected_and_fit():
+    env = gym.make("PushOrient-v0", part="random", action_type="discrete", n_angles=36)
+    demos = collect(env, PushOrientExpert(env), 30, seed=0, labels="all")
+    assert demos.label_sets.shape == (len(demos), 36)
+    assert demos.label_sets[np.arange(len(demos)), demos.actions].all()
+    model, venv = _model({"part": "random", "action_type": "discrete", "n_angles": 36})
+    imitation.fit_policy(model, demos, np.zeros(len(demos)), epochs=40, lr=3e-3)
+    chosen, _ = model.predict(demos.obs, deterministic=True)
+    in_set = demos.label_sets[np.arange(len(demos)), chosen].mean()
+    assert in_set > 0.9  # the set's likelihood: any optimal push will do
+    from baselines.nhp import NHPPolicy
+
+    nh = gym.make("NHUnicycle-v0", world="empty")
+    with pytest.raises(ValueError, match="no optimal_actions"):
+        collect(nh, NHPPolicy(nh), 1, seed=0, labels="all")

@@ -13,9 +13,10 @@ a reset (the part's model and grid optimum, about 5 ms), so at ``p=0.5``, ``min_
 a reset costs about 0.1 s.
 
 What is not wrapped: ``training.train``'s evaluation envs (``training.evaluation`` builds
-them from the env id and kwargs) and its warm-start demonstration env, so the selection and
-held-out episodes and the imitation keep the env's own distribution (rl-zoo3, which reads the
-same ``env_wrapper`` key, wraps its evaluation envs as well). A run trained through a wrapper
+them from the env id and kwargs), so the selection and held-out episodes keep the env's own
+distribution (rl-zoo3, which reads the same ``env_wrapper`` key, wraps its evaluation envs as
+well). The warm start's demonstration env is wrapped: the imitation sees the training
+distribution. A run trained through a wrapper
 records it under ``protocol.train_seeds.env_wrapper``; ``baselines.compare --gap`` cannot
 replay such episodes and says so.
 

@@ -54,9 +54,12 @@ from envs.angles import TWO_PI
 from envs.belief import Belief
 
 __all__ = ["EXPERTS", "PushOrientExpert", "Demonstrations", "expert_for", "expert_name", "collect",
-           "fit_normalization", "value_targets", "fit_policy", "warm_start", "METHODS"]
+           "fit_normalization", "value_targets", "fit_policy", "warm_start", "METHODS", "LABELS"]
 
 METHODS = ("bc", "dagger")
+#: ``"one"``: the expert's action; ``"all"``: every action of a shortest plan (experts with
+#: ``optimal_actions``), fit by the likelihood of the set.
+LABELS = ("one", "all")
 
 # env id -> "module:Class" of an expert that answers for any state (DAgger)
 EXPERTS = {
@@ -145,6 +148,23 @@ class PushOrientExpert:
         k0 = int(round(b.alpha * n_angles / TWO_PI))
         return (k0 + d) % n_angles
 
+    def optimal_actions(self, obs=None, info=None) -> np.ndarray:
+        """Every grid push that starts a shortest plan from the env's current belief (bools of
+        ``n_angles``; all of them on the whole circle, where every push is a rotation of push 0):
+        the label set of ``labels="all"``, which does not ask a network to learn ``act``'s
+        tie-break between equivalent pushes."""
+        F, n_angles, n, succ, dist = self._plan()
+        out = np.zeros(n_angles, dtype=bool)
+        b = self.env.unwrapped.belief
+        row = None if b is None or b.is_full else succ.get(tuple(sorted({j % n for j in b.indices})))
+        if row is None:
+            out[:] = True
+            return out
+        d = np.array([dist[m] for m in row])
+        k0 = int(round(b.alpha * n_angles / TWO_PI))
+        out[(k0 + np.flatnonzero(d == d.min())) % n_angles] = True
+        return out
+
     def predict(self, obs, state=None, episode_start=None, deterministic=True):
         return self.act(obs), None
 
@@ -179,6 +199,7 @@ class Demonstrations:
     rewards: np.ndarray
     starts: np.ndarray
     successes: list = field(default_factory=list)
+    label_sets: np.ndarray | None = None  # (n, n_actions) bools with labels="all"
 
     def __len__(self) -> int:
         return len(self.actions)
@@ -188,9 +209,10 @@ class Demonstrations:
             obs = {k: np.concatenate([self.obs[k], other.obs[k]]) for k in self.obs}
         else:
             obs = np.concatenate([self.obs, other.obs])
+        sets = None if self.label_sets is None else np.concatenate([self.label_sets, other.label_sets])
         return Demonstrations(obs, np.concatenate([self.actions, other.actions]),
                               np.concatenate([self.rewards, other.rewards]),
-                              np.concatenate([self.starts, other.starts]), self.successes + other.successes)
+                              np.concatenate([self.starts, other.starts]), self.successes + other.successes, sets)
 
 
 def _stack(items: list):
@@ -199,19 +221,26 @@ def _stack(items: list):
     return np.stack(items)
 
 
-def collect(env, expert, episodes: int, seed: int | None = None, learner=None) -> Demonstrations:
+def collect(env, expert, episodes: int, seed: int | None = None, learner=None, labels: str = "one") -> Demonstrations:
     """Play ``episodes`` episodes (the first ``reset(seed=seed)``, then the env's own stream)
-    and label every step with ``expert.act(obs, info)``; ``learner(obs, info)`` plays when
-    given (DAgger), else the expert's action is played (behaviour cloning)."""
+    and label every step with ``expert.act(obs, info)`` (and, ``labels="all"``, its
+    ``optimal_actions``); ``learner(obs, info)`` plays when given (DAgger), else the expert's
+    action is played (behaviour cloning)."""
     if episodes <= 0:
         raise ValueError(f"episodes must be positive, got {episodes}")
-    obs_l, act_l, rew_l, start_l, succ = [], [], [], [], []
+    if labels not in LABELS:
+        raise ValueError(f"labels: expected one of {LABELS}, got {labels!r}")
+    if labels == "all" and not hasattr(expert, "optimal_actions"):
+        raise ValueError(f"--dagger-labels all: the expert {type(expert).__name__} has no optimal_actions")
+    obs_l, act_l, rew_l, start_l, succ, sets = [], [], [], [], [], []
     for i in range(episodes):
         obs, info = env.reset(seed=seed if i == 0 else None)
         expert.reset(obs, info)
         done, first = False, True
         while not done:
             label = expert.act(obs, info)
+            if labels == "all":
+                sets.append(expert.optimal_actions(obs, info))
             action = label if learner is None else learner(obs, info)
             obs_l.append(obs)
             act_l.append(np.asarray(label))
@@ -220,7 +249,8 @@ def collect(env, expert, episodes: int, seed: int | None = None, learner=None) -
             rew_l.append(float(reward))
             done, first = terminated or truncated, False
         succ.append(bool(info.get("is_success", False)))
-    return Demonstrations(_stack(obs_l), np.stack(act_l), np.asarray(rew_l), np.asarray(start_l), succ)
+    return Demonstrations(_stack(obs_l), np.stack(act_l), np.asarray(rew_l), np.asarray(start_l), succ,
+                          np.stack(sets) if labels == "all" else None)
 
 
 def fit_normalization(venv, demos: Demonstrations) -> None:
@@ -267,8 +297,9 @@ def _normalized_obs(venv, obs):
 
 def fit_policy(model, demos: Demonstrations, targets: np.ndarray, epochs: int, venv=None, batch_size: int = 64,
                lr: float = 1e-3, seed: int = 0) -> list[float]:
-    """Fit ``model.policy`` by maximum likelihood of ``demos.actions`` plus
-    ``model.vf_coef`` times the value error; return the mean loss of each epoch.
+    """Fit ``model.policy`` by maximum likelihood of ``demos.actions`` (with ``label_sets``: of
+    the set, ``log sum_{a in set} pi(a|s)``; discrete actions) plus ``model.vf_coef`` times the
+    value error; return the mean loss of each epoch.
 
     A fresh Adam optimiser: PPO's own optimiser state is left as it was."""
     import torch
@@ -284,6 +315,7 @@ def fit_policy(model, demos: Demonstrations, targets: np.ndarray, epochs: int, v
     if actions.dtype.is_floating_point:
         actions = actions.float()
     returns = torch.as_tensor(targets, dtype=torch.float32, device=policy.device)
+    sets = None if demos.label_sets is None else torch.as_tensor(demos.label_sets, device=policy.device)
     n, losses = len(demos), []
     for _ in range(epochs):
         order, total = rng.permutation(n), 0.0
@@ -292,6 +324,9 @@ def fit_policy(model, demos: Demonstrations, targets: np.ndarray, epochs: int, v
             batch = {k: v[idx] for k, v in obs.items()} if isinstance(obs, dict) else obs[idx]
             obs_t, _ = policy.obs_to_tensor(batch)
             values, log_prob, _ = policy.evaluate_actions(obs_t, actions[idx])
+            if sets is not None:  # the likelihood of the set of optimal actions
+                logits = policy.get_distribution(obs_t).distribution.logits
+                log_prob = torch.logsumexp(logits.masked_fill(~sets[idx], -torch.inf), 1) - torch.logsumexp(logits, 1)
             loss = -log_prob.mean() + model.vf_coef * torch.nn.functional.mse_loss(values.flatten(), returns[idx])
             opt.zero_grad()
             loss.backward()
@@ -304,7 +339,7 @@ def fit_policy(model, demos: Demonstrations, targets: np.ndarray, epochs: int, v
 
 
 def warm_start(model, venv, env, method: str = "bc", episodes: int = 200, epochs: int = 30, seed: int = 0,
-               rounds: int = 3, batch_size: int = 64, lr: float = 1e-3) -> dict:
+               rounds: int = 3, batch_size: int = 64, lr: float = 1e-3, labels: str = "one") -> dict:
     """Behaviour cloning (or DAgger) of ``env``'s expert into ``model.policy`` before PPO.
 
     ``env`` is a single Gymnasium env (training's kwargs; its first reset uses ``seed``, then
@@ -317,11 +352,13 @@ def warm_start(model, venv, env, method: str = "bc", episodes: int = 200, epochs
     t0 = time.time()
     closed = method == "dagger"
     expert = expert_for(env, closed_loop=closed)
-    demos = collect(env, expert, episodes, seed)
+    demos = collect(env, expert, episodes, seed, labels=labels)
     record = {"method": method, "expert": expert_name(env, closed), "episodes_per_round": int(episodes),
               "epochs": int(epochs), "rounds": int(rounds) if closed else 1, "stream_seed": int(seed),
               "batch_size": int(batch_size), "lr": float(lr), "expert_success_rate": float(np.mean(demos.successes)),
               "learner_success_rate": [], "losses": []}
+    if labels != "one":
+        record["labels"] = labels
 
     from training.algorithms import uses_masks
 
@@ -335,7 +372,7 @@ def warm_start(model, venv, env, method: str = "bc", episodes: int = 200, epochs
 
     for r in range(record["rounds"]):
         if r > 0:
-            new = collect(env, expert, episodes, None, learner=learner)
+            new = collect(env, expert, episodes, None, learner=learner, labels=labels)
             record["learner_success_rate"].append(float(np.mean(new.successes)))
             demos = demos + new
         fit_normalization(venv, demos if r == 0 else new)

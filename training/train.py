@@ -142,6 +142,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="imitate the oracle before PPO: behaviour cloning or DAgger (training.imitation)")
     p.add_argument("--bc-episodes", type=int, default=200, help="--warm-start: expert episodes per round")
     p.add_argument("--bc-epochs", type=int, default=30, help="--warm-start: epochs over the data per round")
+    p.add_argument("--bc-lr", type=float, default=1e-3, help="--warm-start: Adam's learning rate")
+    p.add_argument("--dagger-labels", choices=("one", "all"), default="one",
+                   help="--warm-start: the expert's action, or all actions of a shortest plan (PushOrient)")
     p.add_argument("--dagger-rounds", type=int, default=3, help="--warm-start dagger: rounds, the first BC")
     p.add_argument("--checkpoint-freq", type=int, default=None, help="checkpoint every this many timesteps")
     p.add_argument("--stop-at", type=int, default=None,
@@ -348,8 +351,11 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         demo_env = gym.make(env_id, **env_kwargs)
         if levels is not None:
             demo_env = LevelSet(demo_env, *levels)
+        for cls, kw_ in env_wrappers(entry.get("env_wrapper")):  # the training envs' distribution
+            demo_env = cls(demo_env, **kw_)
         warm = warm_start(model, venv, demo_env, args.warm_start, args.bc_episodes, args.bc_epochs,
-                          seed=args.seed + n_streams, rounds=args.dagger_rounds)
+                          seed=args.seed + n_streams, rounds=args.dagger_rounds, labels=args.dagger_labels,
+                          lr=args.bc_lr)
         demo_env.close()
         if not args.quiet:
             print(f"warm start ({args.warm_start}): {warm['samples']} expert-labelled steps, loss "

@@ -57,11 +57,12 @@ PushOrient-v0/random_candidates_revisits:
   clip_range: 0.2
   policy_kwargs: "dict(hidden=[64, 64])"
 
-# The same with a curriculum over part complexity (training.curriculum.HardParts): half the
+# The same with a curriculum over part complexity (training.curriculum.HardParts): 70% of the
 # resets draw random parts until their shortest plan has >= 7 grid pushes (about 4% of random
-# parts do), so long plans are practised. Single envs only. Measured: 100k steps from
-# push_orient_candidates_masked (lr lin_2e-4) kept 100% on the selection episodes (1.15x the
-# grid optimum) but left near-regular parts, whose plans need up to 14 pushes, at 87%.
+# parts do), so long plans are practised. Single envs only. Measured: 100k MaskablePPO steps
+# from push_orient_candidates_masked (lr lin_2e-4, p 0.5) left near-regular parts, whose plans
+# need up to 14 pushes, at 87%; DAgger of the grid expert on this distribution with
+# --dagger-labels all (training/pretrained/push_orient_candidates_hard_dagger) lifts them.
 PushOrient-v0/random_candidates_revisits_hard:
   env_kwargs:
     part: random
@@ -70,7 +71,7 @@ PushOrient-v0/random_candidates_revisits_hard:
     obs_type: candidates
     mask_revisits: true
   env_wrapper:
-    - training.curriculum.HardParts: {min_pushes: 7, p: 0.5}
+    - training.curriculum.HardParts: {min_pushes: 7, p: 0.7}
   n_envs: 8
   n_timesteps: !!float 3e5
   policy: 'training.direction_policy:MaskableCandidatePolicy'
