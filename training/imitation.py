@@ -14,8 +14,8 @@ fine-tunes is exactly the network trained here.
   under the unmasked distribution, which raises it under any mask that allows them). A label
   the learner's mask forbids (the expert's shortest continuation goes back through a state the
   learner visited: about 5% of a masked PushOrient round) is kept: it lowers the other
-  actions' odds and the mask removes it at play; ``train_accuracy`` is of the unmasked argmax. The expert must
-  answer for states its own plan never visits, so DAgger takes the closed-loop experts of
+  actions' odds and the mask removes it at play; ``train_accuracy`` is of the unmasked argmax.
+  The expert must answer for states its own plan never visits, so DAgger takes the closed-loop experts of
   ``EXPERTS``: ``act(obs, info)`` must return the expert's action for the env's *current*
   state, whatever led there (``reset(obs, info)`` is called at each episode start).
   ``NHPPolicy`` qualifies (it re-plans from ``info["pose"]`` when the pose is off its plan);
@@ -136,33 +136,32 @@ class PushOrientExpert:
             self.reset()
         return self._part
 
-    def act(self, obs=None, info=None) -> int:
+    def _successors(self):
+        """``(n_angles, k0, d)``: ``d[k]`` the expert's distance after grid push ``k0 + k`` from
+        the current belief (``k0`` its last push), or None on the whole circle (or a belief the
+        grid pushes never reach)."""
         F, n_angles, n, succ, dist = self._plan()
         b = self.env.unwrapped.belief
-        if b is None or b.is_full:
-            return 0
-        row = succ.get(tuple(sorted({j % n for j in b.indices})))
+        row = None if b is None or b.is_full else succ.get(tuple(sorted({j % n for j in b.indices})))
         if row is None:
-            return 0
-        d = int(np.argmin([dist[m] for m in row]))
-        k0 = int(round(b.alpha * n_angles / TWO_PI))
-        return (k0 + d) % n_angles
+            return n_angles, 0, None
+        return n_angles, int(round(b.alpha * n_angles / TWO_PI)), np.array([dist[m] for m in row])
+
+    def act(self, obs=None, info=None) -> int:
+        n_angles, k0, d = self._successors()
+        return 0 if d is None else (k0 + int(np.argmin(d))) % n_angles
 
     def optimal_actions(self, obs=None, info=None) -> np.ndarray:
         """Every grid push that starts a shortest plan from the env's current belief (bools of
         ``n_angles``; all of them on the whole circle, where every push is a rotation of push 0):
         the label set of ``labels="all"``, which does not ask a network to learn ``act``'s
         tie-break between equivalent pushes."""
-        F, n_angles, n, succ, dist = self._plan()
+        n_angles, k0, d = self._successors()
         out = np.zeros(n_angles, dtype=bool)
-        b = self.env.unwrapped.belief
-        row = None if b is None or b.is_full else succ.get(tuple(sorted({j % n for j in b.indices})))
-        if row is None:
+        if d is None:
             out[:] = True
-            return out
-        d = np.array([dist[m] for m in row])
-        k0 = int(round(b.alpha * n_angles / TWO_PI))
-        out[(k0 + np.flatnonzero(d == d.min())) % n_angles] = True
+        else:
+            out[(k0 + np.flatnonzero(d == d.min())) % n_angles] = True
         return out
 
     def predict(self, obs, state=None, episode_start=None, deterministic=True):

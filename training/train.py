@@ -78,7 +78,7 @@ from training.hyperparameters import (
     policy_class,
     ppo_kwargs,
 )
-from training.vec import env_wrappers, make_vec, native_takes
+from training.vec import env_wrappers, make_vec, native_takes, wrap_env
 
 __all__ = ["build_parser", "main", "make_vec", "resolve_init", "versions"]
 
@@ -228,10 +228,7 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         # Fail on bad env kwargs here, with the env's own message, not inside a worker.
         import gymnasium as gym
 
-        probe = gym.make(env_id, **env_kwargs)
-        for cls, kw_ in wrappers:  # the wrappers' own checks, here rather than in a worker
-            probe = cls(probe, **kw_)
-        probe.close()
+        wrap_env(gym.make(env_id, **env_kwargs), wrappers).close()  # the wrappers' checks too
     except (ValueError, TypeError) as exc:
         _fail(parser, exc)
 
@@ -351,8 +348,7 @@ def main(argv: list[str] | None = None, callback_after_eval=None) -> int:
         demo_env = gym.make(env_id, **env_kwargs)
         if levels is not None:
             demo_env = LevelSet(demo_env, *levels)
-        for cls, kw_ in env_wrappers(entry.get("env_wrapper")):  # the training envs' distribution
-            demo_env = cls(demo_env, **kw_)
+        demo_env = wrap_env(demo_env, env_wrappers(entry.get("env_wrapper")))  # the training distribution
         warm = warm_start(model, venv, demo_env, args.warm_start, args.bc_episodes, args.bc_epochs,
                           seed=args.seed + n_streams, rounds=args.dagger_rounds, labels=args.dagger_labels,
                           lr=args.bc_lr)

@@ -13,7 +13,7 @@ import os
 
 from envs.cli import canonical_env_id
 
-__all__ = ["make_vec", "env_wrappers", "native_takes"]
+__all__ = ["make_vec", "env_wrappers", "wrap_env", "native_takes"]
 
 
 def make_vec(env_id: str, env_kwargs: dict, n_envs: int, seed: int, vec_env: str = "native",
@@ -49,12 +49,7 @@ def make_vec(env_id: str, env_kwargs: dict, n_envs: int, seed: int, vec_env: str
 
         wrappers.insert(0, (LevelSet, {"start": levels[0], "stop": levels[1]}))
 
-    def wrap(env):
-        for cls, kwargs in wrappers:
-            env = cls(env, **kwargs)
-        return env
-
-    wrapper = {"wrapper_class": wrap} if wrappers else {}
+    wrapper = {"wrapper_class": lambda env: wrap_env(env, wrappers)} if wrappers else {}
     return make_vec_env(f"envs:{canonical_env_id(env_id)}", n_envs=n_envs, seed=seed, env_kwargs=env_kwargs,
                         vec_env_cls=cls, monitor_kwargs={"info_keywords": ("is_success",)}, **wrapper)
 
@@ -83,6 +78,13 @@ def env_wrappers(spec) -> list[tuple[type, dict]]:
         except (ImportError, AttributeError) as exc:
             raise ValueError(f"env_wrapper: {name!r} cannot be loaded ({exc})") from exc
     return out
+
+
+def wrap_env(env, wrappers: list[tuple[type, dict]]):
+    """``env`` inside ``wrappers`` (``env_wrappers``' list), the first innermost."""
+    for wrapper_cls, kwargs in wrappers:
+        env = wrapper_cls(env, **kwargs)
+    return env
 
 
 def native_takes(env_id: str, env_kwargs: dict) -> bool:
