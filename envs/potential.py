@@ -48,8 +48,8 @@ from .grid import clearance_grid
 from .jit import njit
 from .worlds import World
 
-__all__ = ["GRID_METRIC_FACTOR", "DistanceField", "distance_field", "distance_fields", "field_at_kernel",
-           "precompute_distance_rows"]
+__all__ = ["GRID_METRIC_FACTOR", "DistanceField", "distance_field", "distance_fields", "write_distance_fields",
+           "field_shape", "field_at_kernel", "precompute_distance_rows"]
 
 #: Worst-case ratio of the 16-connected grid metric to the Euclidean one: halfway between
 #: the two move directions farthest apart, (1, 0) and (2, 1), atan(1/2) = 26.6 degrees.
@@ -148,6 +148,11 @@ def _grid_graph(world: World, radius: float, resolution: float):
                         lambda: _build_grid_graph(world, radius, resolution))
 
 
+def field_shape(world: World, radius: float = 0.0, resolution: float = 0.1) -> tuple[int, int]:
+    """``(ny, nx)``: the node grid of ``world``'s distance fields at ``resolution``."""
+    return _grid_graph(world, radius, resolution)[2].shape
+
+
 def _build_grid_graph(world: World, radius: float, resolution: float):
     grid = clearance_grid(world, resolution)
     xs, ys, free = grid.xs, grid.ys, grid.values > radius
@@ -219,19 +224,42 @@ def _row_store(world: World, radius: float, resolution: float) -> _RowStore:
 
 
 @njit
-def _corner_minimum(rows, slot, node, w, out):
-    """out[m] = min over the free corners k of w[m, k] + rows[slot[node[m, k]]] (inf w: blocked)."""
+def _goal_corners(g, xs, ys, free, xmin, ymin, resolution):
+    """(node (M, 4), w (M, 4)): the corner nodes of each goal's cell and the goal's distance to
+    them (inf where the corner is blocked); the cell clamped to the grid's last."""
+    ny, nx = free.shape
+    node = np.empty((g.shape[0], 4), dtype=np.int64)
+    w = np.empty((g.shape[0], 4))
+    for m in range(g.shape[0]):
+        ix0 = min(np.int64((g[m, 0] - xmin) / resolution), max(nx - 2, 0))
+        iy0 = min(np.int64((g[m, 1] - ymin) / resolution), max(ny - 2, 0))
+        for k in range(4):
+            ix = min(ix0 + (k & 1), nx - 1)
+            iy = min(iy0 + (k >> 1), ny - 1)
+            node[m, k] = iy * nx + ix
+            w[m, k] = np.hypot(xs[ix] - g[m, 0], ys[iy] - g[m, 1]) if free[iy, ix] else np.inf
+    return node, w
+
+
+@njit
+def _corner_minimum(rows, slot, node, w, out, out_rows, ny, nx):
+    """out[out_rows[m], :ny, :nx] = min over the free corners k of w[m, k] + rows[slot[node[m, k]]]
+    (inf w: blocked), written in place: a field is about 20 kB, and building it apart and
+    copying it into a caller's table cost as much again."""
     for m in range(node.shape[0]):
-        o = out[m]
-        o[:] = np.inf
+        o = out[out_rows[m]]
+        for iy in range(ny):
+            for ix in range(nx):
+                o[iy, ix] = np.inf
         for k in range(node.shape[1]):
             if w[m, k] < np.inf:
                 r = rows[slot[node[m, k]]]
                 wk = w[m, k]
-                for v in range(o.shape[0]):
-                    d = wk + r[v]
-                    if d < o[v]:
-                        o[v] = d
+                for iy in range(ny):
+                    for ix in range(nx):
+                        d = wk + r[iy * nx + ix]
+                        if d < o[iy, ix]:
+                            o[iy, ix] = d
 
 
 @njit
@@ -299,22 +327,29 @@ def distance_fields(world: World, goals_xy: Any, radius: float = 0.0, resolution
     field for a goal whose corners were seen before costs a compiled minimum over four rows
     (about 10 us at 51 x 51 nodes) instead of Dijkstra runs.
     """
+    _, _, free, _ = _grid_graph(world, radius, resolution)
+    g = np.asarray(goals_xy, dtype=float).reshape(-1, 2)
+    out = np.empty((len(g), *free.shape))
+    write_distance_fields(out, np.arange(len(g)), world, g, radius, resolution)
+    return out
+
+
+def write_distance_fields(out: np.ndarray, out_rows: np.ndarray, world: World, goals_xy: Any, radius: float = 0.0,
+                          resolution: float = 0.1) -> tuple[int, int]:
+    """:func:`distance_fields` written in place: goal ``m``'s field into ``out[out_rows[m], :ny, :nx]``
+    (``out`` a float64 array (E, >= ny, >= nx), e.g. a vector env's table of every env's field);
+    returns ``(ny, nx)``."""
     xs, ys, free, graph = _grid_graph(world, radius, resolution)
     g = np.asarray(goals_xy, dtype=float).reshape(-1, 2)
     ny, nx = free.shape
+    if out.ndim != 3 or out.shape[1] < ny or out.shape[2] < nx or out.dtype != np.float64:
+        raise ValueError(f"out: expected a float64 array (E, >= {ny}, >= {nx}), got {out.dtype} {out.shape}")
     xmin, ymin = world.bounds[:2]
-    ix0 = np.minimum(((g[:, 0] - xmin) / resolution).astype(np.int64), max(nx - 2, 0))
-    iy0 = np.minimum(((g[:, 1] - ymin) / resolution).astype(np.int64), max(ny - 2, 0))
-    ix = np.stack([ix0, np.minimum(ix0 + 1, nx - 1)] * 2, axis=1)                 # (M, 4) corners
-    iy = np.repeat(np.stack([iy0, np.minimum(iy0 + 1, ny - 1)], axis=1), 2, axis=1)
-    ok = free[iy, ix]
-    w = np.where(ok, np.hypot(xs[ix] - g[:, :1], ys[iy] - g[:, 1:]), np.inf)
-    node = iy * nx + ix
+    node, w = _goal_corners(g, xs, ys, free, float(xmin), float(ymin), float(resolution))
     store = _row_store(world, radius, resolution)
-    store.ensure(graph, node[ok], free)
-    out = np.empty((len(g), nx * ny))
-    _corner_minimum(store.rows, store.slot, node, w, out)
-    return out.reshape(len(g), ny, nx)
+    store.ensure(graph, node[w < np.inf], free)
+    _corner_minimum(store.rows, store.slot, node, w, out, np.asarray(out_rows, dtype=np.int64), ny, nx)
+    return ny, nx
 
 
 def distance_field(world: World, goal_xy: Any, radius: float = 0.0, resolution: float = 0.1) -> DistanceField:

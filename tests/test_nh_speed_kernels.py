@@ -1,7 +1,9 @@
 """The fast paths of NHUnicycle's field and lidar against independent references.
 
 ``envs.potential.dijkstra_rows`` (bucket-queue Dijkstra) against ``scipy.sparse.csgraph.dijkstra``,
-exactly; ``distance_fields`` against the minimum over scipy's corner rows, exactly; the lidar's
+exactly; ``distance_fields`` against the minimum over scipy's corner rows, exactly (and written in
+place into a table's rows); the vector env's batched start and goal draws against the single env's
+law; the lidar's
 culled, angle-picked, multiplied-out ray tests against the rays x edges reference
 (``tests/reference_kernels.py``) at ray counts from 3 to ``MAX_RAYS``.
 """
@@ -12,6 +14,11 @@ from scipy.sparse.csgraph import dijkstra
 
 import reference_kernels as ref
 from envs import potential
+from envs.collision import collision_checker
+from envs.footprint import Footprint
+from envs.grid import connected
+from envs.nh_unicycle import CONNECT_RES, MIN_GOAL_DISTANCE
+from envs.vector.nh_pairs import draw_pairs
 from envs.lidar import lidar
 from envs.worlds import WORLDS, make_world
 
@@ -44,6 +51,46 @@ def test_distance_fields_are_the_minimum_over_corner_rows(name):
                     row = dijkstra(graph, directed=True, indices=[iy * nx + ix])[0]
                     best = np.minimum(best, np.hypot(xs[ix] - gx, ys[iy] - gy) + row)
         np.testing.assert_array_equal(f.ravel(), best)
+
+
+def test_fields_written_in_place_are_distance_fields():
+    w = make_world("maze")
+    goals = np.random.default_rng(6).uniform(0.5, 9.5, (4, 2))
+    ny, nx = potential.field_shape(w, 0.1, 0.2)
+    table = np.full((7, ny + 2, nx + 3), -1.0)  # wider than the world's grid: the rest stays
+    rows = np.array([5, 0, 3, 6])
+    assert potential.write_distance_fields(table, rows, w, goals, 0.1, 0.2) == (ny, nx)
+    np.testing.assert_array_equal(table[rows, :ny, :nx], potential.distance_fields(w, goals, 0.1, 0.2))
+    assert (table[[1, 2, 4]] == -1.0).all() and (table[:, ny:] == -1.0).all() and (table[:, :, nx:] == -1.0).all()
+    with pytest.raises(ValueError, match="out"):
+        potential.write_distance_fields(np.zeros((7, ny - 1, nx)), rows, w, goals, 0.1, 0.2)
+
+
+@pytest.mark.parametrize("footprint", [Footprint(radius=0.2),
+                                       Footprint(vertices=[(-0.35, -0.2), (0.3, -0.2), (0.3, 0.25), (-0.35, 0.2)])])
+@pytest.mark.parametrize("name", ["maze", "bugtrap", "random"])
+def test_drawn_pairs_follow_the_single_envs_law(name, footprint):
+    """Starts and goals drawn in batches: free for the footprint, >= 3 m apart, joined in the
+    conservative grid; the given ones kept. The draws skip the footprint test where the
+    clearance bound exceeds R + CONNECT_RES / 2; every pose they draw is checked here."""
+    w = make_world(name, np.random.default_rng(7))
+    checker = collision_checker(w, footprint)
+    k = 60
+    S, G = draw_pairs(w, checker, [None] * k, [None] * k, np.random.default_rng(8))
+    fixed_s, fixed_g = S[0], G[1]
+    S2, G2 = draw_pairs(w, checker, [fixed_s] * 10 + [None] * 10, [None] * 10 + [fixed_g] * 10,
+                        np.random.default_rng(9))
+    np.testing.assert_array_equal(S2[:10], np.tile(fixed_s, (10, 1)))
+    np.testing.assert_array_equal(G2[10:], np.tile(fixed_g, (10, 1)))
+    for s, g in zip(np.vstack([S, S2]), np.vstack([G, G2])):
+        assert checker.pose_free(s) and checker.pose_free(g)
+        assert np.hypot(*(g[:2] - s[:2])) >= MIN_GOAL_DISTANCE
+        assert connected(w, checker.R, s[:2], g[:2], CONNECT_RES)
+        assert -np.pi <= s[2] <= np.pi and -np.pi <= g[2] <= np.pi
+    # the same generator state, the same draws
+    again = draw_pairs(w, checker, [None] * k, [None] * k, np.random.default_rng(8))
+    np.testing.assert_array_equal(again[0], S)
+    np.testing.assert_array_equal(again[1], G)
 
 
 def test_precomputed_rows_give_the_same_fields():

@@ -24,20 +24,65 @@ __all__ = ["draw_pairs"]
 
 
 @njit
-def _label_kernel(p, values, x0, y0, res, labels, R):
-    """(component label, clearance lower bound) of each pose: the nearest node's, 0 where blocked."""
-    n = p.shape[0]
+def _label(x, y, values, x0, y0, res, labels, R):
+    """(component label, clearance lower bound) of a pose: its nearest node's, 0 where blocked."""
     ny, nx = values.shape
-    lab = np.zeros(n, dtype=labels.dtype)
-    lb = np.empty(n)
-    for i in range(n):
-        fx, fy = (p[i, 0] - x0) / res, (p[i, 1] - y0) / res
-        ix = min(max(int(fx + 0.5), 0), nx - 1)
-        iy = min(max(int(fy + 0.5), 0), ny - 1)
-        lb[i] = values[iy, ix] - math.hypot(fx - ix, fy - iy) * res
-        if fx >= -0.5 and fy >= -0.5 and lb[i] > R:
-            lab[i] = labels[iy, ix]
+    fx, fy = (x - x0) / res, (y - y0) / res
+    ix = min(max(int(fx + 0.5), 0), nx - 1)
+    iy = min(max(int(fy + 0.5), 0), ny - 1)
+    lb = values[iy, ix] - math.hypot(fx - ix, fy - iy) * res
+    lab = labels[iy, ix] if (fx >= -0.5 and fy >= -0.5 and lb > R) else 0
     return lab, lb
+
+
+@njit
+def _round(cand, todo, S, G, have_s, have_g, drawn, tries, values, x0, y0, res, labels, R, need, min_dist):
+    """One round of draws: env ``todo[t]`` tests its candidates ``cand[t]`` (k, 3) in order and takes
+    what it lacks (see the module docstring); ``S``, ``G`` and the flags updated in place. A
+    candidate is good when the clearance grid's lower bound there exceeds ``need`` (> R, the
+    circumscribed radius): that alone proves the footprint free at any heading, the proof
+    ``CollisionChecker.motion_free`` takes before any sweep, so no footprint test follows
+    (it cost 2-3 us a candidate, most of a draw)."""
+    k = cand.shape[1]
+    for t in range(todo.shape[0]):
+        r = todo[t]
+        first = -1
+        new = not have_s[r] and not have_g[r]
+        if new:  # an env missing both draws its start first, as the single env does
+            for j in range(k):
+                _, lb = _label(cand[t, j, 0], cand[t, j, 1], values, x0, y0, res, labels, R)
+                if lb > need:
+                    first = j
+                    break
+            if first < 0:
+                continue
+            S[r, :] = cand[t, first]
+            have_s[r], drawn[r], tries[r] = True, True, -1
+        elif have_s[r] and have_g[r]:
+            continue
+        # the partner of the fixed pose: open, min_dist away, in the fixed pose's component, from
+        # the candidates after the start's when the start came from this round (independent
+        # draws: the same law, one round of work fewer)
+        fixed = S[r] if have_s[r] else G[r]
+        flab, _ = _label(fixed[0], fixed[1], values, x0, y0, res, labels, R)
+        pick = -1
+        if flab > 0:
+            for j in range(first + 1, k):
+                lab, lb = _label(cand[t, j, 0], cand[t, j, 1], values, x0, y0, res, labels, R)
+                if lb > need and lab == flab and \
+                        np.hypot(cand[t, j, 0] - fixed[0], cand[t, j, 1] - fixed[1]) >= min_dist:
+                    pick = j
+                    break
+        if pick >= 0:
+            if have_s[r]:
+                G[r, :] = cand[t, pick]
+                have_g[r] = True
+            else:
+                S[r, :] = cand[t, pick]
+                have_s[r] = True
+        tries[r] += 1
+        if pick < 0 and drawn[r] and tries[r] >= 3:  # the single env's 100 partner tries
+            have_s[r] = drawn[r] = False
 
 
 def draw_pairs(world: World, checker, starts: list, goals: list,
@@ -45,58 +90,28 @@ def draw_pairs(world: World, checker, starts: list, goals: list,
     """Start and goal poses (M, 3) in ``world``: the given ones (None: draw), the others drawn
     from ``rng`` as ``NHUnicycleEnv`` draws them (see the module docstring)."""
     m = len(starts)
-    S = np.array([np.zeros(3) if s is None else s for s in starts])
-    G = np.array([np.zeros(3) if g is None else g for g in goals])
-    have_s = np.array([s is not None for s in starts])
-    have_g = np.array([g is not None for g in goals])
+    S, G = np.zeros((m, 3)), np.zeros((m, 3))
+    have_s = np.array([s is not None for s in starts], dtype=bool)
+    have_g = np.array([g is not None for g in goals], dtype=bool)
+    for arr, given, have in ((S, starts, have_s), (G, goals, have_g)):
+        for i in np.flatnonzero(have):
+            arr[i] = given[i]
     R = checker.R
     labels = component_labels(world, R, CONNECT_RES)
     grid = checker.grid
-
-    def label(p):
-        lab, lb = _label_kernel(np.ascontiguousarray(p.reshape(-1, 3)), grid.values, grid.x0, grid.y0, grid.res,
-                                labels, R)
-        return lab.reshape(p.shape[:-1]), lb.reshape(p.shape[:-1])
-
     drawn = np.zeros(m, dtype=bool)  # starts drawn here (redrawn when no partner turns up)
     tries = np.zeros(m, dtype=np.int64)
-    need = R + CONNECT_RES / 2
     xmin, ymin, xmax, ymax = world.bounds
-    lo, hi = (xmin, ymin, -math.pi), (xmax, ymax, math.pi)
+    lo = np.array([xmin, ymin, -math.pi])
+    span = np.array([xmax, ymax, math.pi]) - lo
     for _ in range(200):
         todo = np.flatnonzero(~(have_s & have_g))
         if todo.size == 0:
             return S, G
-        k = 32
-        cand = rng.uniform(lo, hi, size=(todo.size, k, 3))
-        lab, lb = label(cand)
-        good = lb > need
-        flat = good.reshape(-1)  # a view: the footprint test only where the clearance test passed
-        flat[flat] = checker.poses_free(cand.reshape(-1, 3)[flat])
-        first = np.argmax(good, axis=1)
-        # an env missing both draws its start first, as the single env does, and its goal
-        # from the candidates after the start's (independent draws: the same law, one
-        # round of batched work fewer)
-        new = ~have_s[todo] & ~have_g[todo] & good.any(axis=1)
-        fresh = todo[new]
-        S[fresh], have_s[fresh], drawn[fresh], tries[fresh] = cand[new, first[new]], True, True, -1
-        # the partner of a fixed pose: open, 3 m away, in the fixed pose's component
-        part = np.flatnonzero(have_s[todo] != have_g[todo])
-        if part.size:
-            rows = todo[part]
-            fixed = np.where(have_s[rows, None], S[rows], G[rows])
-            flab, _ = label(fixed)
-            c = cand[part]
-            ok = good[part] & (lab[part] == flab[:, None]) & (flab[:, None] > 0) & (
-                np.hypot(c[..., 0] - fixed[:, None, 0], c[..., 1] - fixed[:, None, 1]) >= MIN_GOAL_DISTANCE)
-            ok &= ~new[part, None] | (np.arange(k) > first[part, None])
-            hit = ok.any(axis=1)
-            p = c[np.arange(len(part)), np.argmax(ok, axis=1)]
-            for have, arr, sel in ((have_g, G, have_s[rows] & hit), (have_s, S, have_g[rows] & hit)):
-                arr[rows[sel]] = p[sel]
-                have[rows[sel]] = True
-            tries[rows] += 1
-            stuck = rows[~hit & drawn[rows] & (tries[rows] >= 3)]  # the single env's 100 partner tries
-            have_s[stuck] = drawn[stuck] = False
+        # rng.uniform(lo, hi, size)'s numbers exactly (numpy computes lo + (hi - lo) * u), at a
+        # fifth of its cost: uniform with array bounds took 17 ns a number
+        cand = lo + span * rng.random((todo.size, 32, 3))
+        _round(cand, todo, S, G, have_s, have_g, drawn, tries, grid.values, grid.x0, grid.y0, grid.res, labels, R,
+               R + CONNECT_RES / 2, MIN_GOAL_DISTANCE)
     raise ValueError(f"world: found no connected start and goal {MIN_GOAL_DISTANCE} m apart "
                      f"for this footprint in {world!r}")

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 from gymnasium.vector.utils import batch_space
 
-from ..angles import TWO_PI, wrap_pi_float
+from ..angles import TWO_PI
 from ..checks import check_int
 from ..collision import check_pose, collision_checker, sweep_substeps, swept_free
 from ..jit import njit
@@ -21,7 +21,7 @@ from ..kinematics import action_masks_after, action_velocities, arc_poses
 from ..lidar import lidar_cell_tables, lidar_cells_kernel, lidar_tables
 from ..nh_observations import DictObservation, observation_from_ranges
 from ..nh_unicycle import FIELD_RES, REWARD_TERMS, NHUnicycleEnv
-from ..potential import DistanceField, distance_fields, field_at_kernel, precompute_distance_rows
+from ..potential import DistanceField, field_at_kernel, field_shape, precompute_distance_rows, write_distance_fields
 from ..worlds import World, make_world
 from .base import ArrayVectorEnv
 from .nh_pairs import draw_pairs
@@ -36,6 +36,16 @@ def _wrap_pi(a):
     return w - TWO_PI if w > math.pi else (w + TWO_PI if w <= -math.pi else w)
 
 _PRECOMPUTE_ENVS = 128
+
+
+@njit
+def _start_state(idx, field, fn, fpar, pose, goal, tol_xy, tol_th, phi, success):
+    """The potential at each new start and whether it already lies within the goal's tolerance
+    (``NHUnicycleEnv.reset``'s arithmetic; ``tol_th`` inf: any heading)."""
+    for i in idx:
+        phi[i] = field_at_kernel(field[i, :fn[i, 0], :fn[i, 1]], fpar[i], pose[i, 0], pose[i, 1])
+        dx, dy = goal[i, 0] - pose[i, 0], goal[i, 1] - pose[i, 1]
+        success[i] = not (dx * dx + dy * dy > tol_xy * tol_xy) and abs(_wrap_pi(goal[i, 2] - pose[i, 2])) <= tol_th
 
 
 @njit
@@ -167,10 +177,11 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
     goals are drawn as the single env draws them (uniform over free poses with room for the
     circumscribed disk, goal >= 3 m away in the same conservative component), in batches of
     candidates tested together (``envs.vector.nh_pairs``). A goal's field is a compiled
-    minimum over the cached grid distances from its cell's corners
-    (``envs.potential.distance_fields``, the same function the single env uses); with 128
-    envs or more, the rows of every node are computed at a world's first reset (about 0.4 s
-    on a 10 m x 10 m world), since the goals of the first resets use most of them anyway.
+    minimum over the cached grid distances from its cell's corners, written straight into the
+    envs' table (``envs.potential.write_distance_fields``, the arithmetic of the single env's
+    ``distance_fields``); with 128 envs or more, the rows of every node are computed at a
+    world's first reset (about 0.4 s on a 10 m x 10 m world), since the goals of the first
+    resets use most of them anyway.
 
     ## Random worlds
     ``world="random"`` draws, at every ``reset(seed=...)`` (and the first reset), a pool of
@@ -335,28 +346,22 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
             S, G = draw_pairs(world, checker, s, g, self.np_random)
             rows = idx[sel]
             self._pose[rows], self._goal[rows], self._start[rows] = S, G, S
-            f = distance_fields(world, G[:, :2], self._field_radius, FIELD_RES)
-            ny, nx = f.shape[1:]
+            ny, nx = field_shape(world, self._field_radius, FIELD_RES)
             if self._field.shape[1] < ny or self._field.shape[2] < nx:
                 grown = np.full((self.num_envs, max(ny, self._field.shape[1]), max(nx, self._field.shape[2])), np.inf)
                 grown[:, :self._field.shape[1], :self._field.shape[2]] = self._field
                 self._field = grown
-            self._field[rows, :ny, :nx] = f
+            write_distance_fields(self._field, rows, world, G[:, :2], self._field_radius, FIELD_RES)
             self._fn[rows] = (ny, nx)
             self._fpar[rows] = (*world.bounds[:2], FIELD_RES, *world.bounds)
-            self._phi[rows] = [field_at_kernel(f[k], self._fpar[r], S[k, 0], S[k, 1]) for k, r in enumerate(rows)]
         self._last_mode[idx] = -1
         self._path[idx] = 0.0
         self._switches[idx] = self._steps[idx] = 0
         self._terms[idx] = 0.0
         self._collision[idx] = False
         self._prev[idx] = 0.0
-        d2 = np.sum((self._goal[idx, :2] - self._pose[idx, :2]) ** 2, axis=1)
-        ok = ~(d2 > e.goal_tolerance[0] ** 2)
-        if need_head:
-            ok &= np.abs([wrap_pi_float(a) for a in (self._goal[idx, 2] - self._pose[idx, 2]).tolist()]) \
-                <= e.goal_tolerance[1]
-        self._success[idx] = ok
+        _start_state(idx, self._field, self._fn, self._fpar, self._pose, self._goal, e.goal_tolerance[0],
+                     e.goal_tolerance[1] if need_head else np.inf, self._phi, self._success)
 
     # ------------------------------------------------------------------ stepping
     def reset(self, *, seed: int | None = None, options: dict | None = None):
