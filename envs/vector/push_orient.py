@@ -2,10 +2,13 @@
 
 ``gym.make_vec("PushOrient-v0", num_envs=1024)`` builds :class:`PushOrientVectorEnv` (the
 registration's ``vector_entry_point``) with every kwarg of ``envs.push_orient.PushOrientEnv``.
-One ``step`` is one compiled pass over all envs (``envs.vector.push_orient_kernels``), the
-single env's arithmetic operation for operation, then the observation (numpy fills, the
-belief's bins by a kernel) and the infos (one kernel pass), so from the same part, start
-orientation and actions the observations, rewards, flags and infos equal the single env's.
+One ``step`` is one compiled pass over all envs (``envs.vector.push_orient_kernels.step_kernel``):
+the single env's arithmetic operation for operation for the pushes, then each env's
+observation bins (into a copy of every env's potential and a zero mask) and infos; in
+``"next_step"`` mode with the belief observation the autoreset bookkeeping is in the same
+pass (the ended envs' next part and orientation are drawn first, in Python, from
+``np_random``). So from the same part, start orientation and actions the observations,
+rewards, flags and infos equal the single env's.
 
 ## Random parts: a pool
 
@@ -36,8 +39,7 @@ seeding stays deterministic.
 ``num_envs``, ``max_episode_steps`` (20 as registered; ``make_vec`` passes it),
 ``autoreset_mode`` (``"next_step"`` or ``"same_step"``), the single env's kwargs, and for
 random parts ``part_pool_size`` (default ``min(256, 8 * num_envs)``) and ``part_reuse``
-(default 64), ``num_threads`` (the push and the observation's bins in that many blocks of
-envs, one per thread; None: one, since at 1024 envs on 2 cores two threads measured slower
+(default 64), ``num_threads`` (the step's pass in that many blocks of envs, one per thread; None: one, since at 1024 envs on 2 cores two threads measured slower
 than one; the answers are the same for any number). ``reset(options=...)`` takes the single env's keys (``"orientation"``,
 ``"part"``, ``"com"``), each one value for every env or a sequence of ``num_envs`` values.
 
@@ -60,6 +62,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from ..angles import TWO_PI, wrap_2pi
@@ -68,11 +71,12 @@ from ..checks import check_int
 from ..orienting_task import PartModel, draw_part_model, grid_optimum, is_random_part, resolve_part
 from ..push_orient import PushOrientEnv
 from .base import ArrayVectorEnv
-from .push_orient_kernels import candidate_rows, gather_infos, mask_bins, push_all, useful_pushes
+from .push_orient_kernels import candidate_rows, step_kernel, useful_pushes
 
 __all__ = ["PushOrientVectorEnv"]
 
 _SINGLE_KWARGS = tuple(k for k in inspect.signature(PushOrientEnv).parameters)
+_INFO_KEYS = ("orientation", "belief", "period", "pushes", "is_success", "optimal_pushes", "goldberg_pushes", "alpha")
 
 
 class _PartTables:
@@ -131,8 +135,9 @@ class PushOrientVectorEnv(ArrayVectorEnv):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
     option_keys = ("orientation", "part", "com")
-    # measured (benchmarks/bench_vector.py, 1024 envs, 2 cores): a push costs ~0.4 us an env, so
-    # two threads are slower than one (0.50-0.56x CartPoleVectorEnv against 0.61-0.63x)
+    # measured (benchmarks/bench_vector.py, 1024 envs, 2 cores): the whole step's pass costs
+    # ~0.14 us an env, less than handing a block to a thread (~80 us on this machine), so two
+    # threads are slower than one (0.49x CartPoleVectorEnv against 0.61x)
     threads_by_default = False
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 20, autoreset_mode: Any = "next_step",
@@ -183,7 +188,11 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         self._obs = np.zeros((n, *ref.observation_space.shape), dtype=np.float32)
         self._blank = np.zeros((n, 2 * ref.n_bins), dtype=np.float32)  # each env's potential, a zero mask
         self._blank_stale = True  # a fixed part's blank rows are written once, unless options change parts
-        self._belief = np.full((n, self._tables.width), np.nan)  # info["belief"], kept up to date
+        self._fused = self.autoreset_mode == AutoresetMode.NEXT_STEP and self._obs_type != "candidates"
+        # the kernel's unused outputs, and its arguments where nothing is pushed
+        self._none = {"f": np.zeros(0), "f2": np.zeros((0, 0)), "i": np.zeros(0, np.int64),
+                      "b": np.zeros(0, dtype=bool), "obs": np.zeros((0, 0), dtype=np.float32),
+                      "no_push": np.zeros(n, dtype=bool), "alpha": np.zeros(n)}
 
     # ------------------------------------------------------------------ parts
     def _build(self, vertices, com) -> PartModel:
@@ -201,11 +210,14 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         rows = self._tables.free_rows(np.concatenate([self._pool, self._rows[keep]]), len(models))
         for r, m in zip(rows, models):
             self._tables.write(r, m)
+        self._fit_width()
+        return np.asarray(rows, dtype=np.int64)
+
+    def _fit_width(self) -> None:
+        """Widen the belief rows to the tables' (a part with more stable points arrived)."""
         grow = self._tables.width - self._bel.shape[1]
         if grow > 0:
             self._bel = np.pad(self._bel, ((0, 0), (0, grow)))
-            self._belief = np.pad(self._belief, ((0, 0), (0, grow)), constant_values=np.nan)
-        return np.asarray(rows, dtype=np.int64)
 
     def _refill_pool(self, released: np.ndarray) -> None:
         self._pool = np.zeros(0, dtype=np.int64)
@@ -221,6 +233,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             slot = self._next_refresh
             row = self._tables.free_rows(np.concatenate([self._pool, self._rows]), 1)[0]
             self._tables.write(row, self._draw())
+            self._fit_width()
             self._pool[slot] = row
             self._next_refresh = (slot + 1) % len(self._pool)
 
@@ -271,7 +284,9 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             self._pool_stale = True  # reset(seed=s) draws the same pool every time
         return super().reset(seed=seed, options=options)
 
-    def _reset_envs(self, idx: np.ndarray, options: dict[str, list]) -> None:
+    def _draw_starts(self, idx: np.ndarray, options: dict[str, list]) -> None:
+        """The part (row) and orientation of envs ``idx``'s next episode, from the options or
+        ``np_random``, and their observations' potential half."""
         k = len(idx)
         if "part" in options or "com" in options:
             parts = [options["part"][i] for i in idx] if "part" in options else [self._part_spec] * k
@@ -283,34 +298,72 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             if self._pool_stale:
                 self._refill_pool(idx)
             self._rows[idx] = self._pool[self.np_random.integers(0, len(self._pool), size=k)]
-            self._refresh_pool(k)
+            self._refresh_pool(k)  # after the rows are taken: their models are not replaced
         else:
             self._rows[idx] = 0
         if "orientation" in options:
             self._theta[idx] = self._orientations([options["orientation"][i] for i in idx])
         else:
             self._theta[idx] = self.np_random.uniform(0.0, TWO_PI, size=k)
-        self._full[idx] = True
-        self._bel[idx] = False
-        self._belief[idx] = np.nan
-        self._alpha[idx] = 0.0
-        self._pushes[idx] = 0
-        self._term[idx] = False
         parts_given = "part" in options or "com" in options
         if self._obs_type != "candidates" and (self._random or self._blank_stale or parts_given):
             self._blank[idx, self._ref.n_bins:] = self._tables.pot[self._rows[idx]]
             # stale while some env's row may still hold an option's part
             self._blank_stale = parts_given or (self._blank_stale and len(idx) < self.num_envs)
 
-    def _step_envs(self, actions: np.ndarray, mask: np.ndarray):
+    def _reset_envs(self, idx: np.ndarray, options: dict[str, list]) -> None:
+        self._draw_starts(idx, options)
+        self._full[idx] = True
+        self._bel[idx] = False
+        self._alpha[idx] = 0.0
+        self._pushes[idx] = 0
+        self._term[idx] = False
+
+    def step(self, actions: Any):
+        """``ArrayVectorEnv.step``; in ``"next_step"`` mode with the belief observation, the same
+        answers from one compiled pass (``step_kernel`` with every section on): the generic
+        step's dozen numpy passes and copies cost more than the pushes at 1024 envs."""
+        if not (self._fused and self._ready):
+            return super().step(actions)
+        actions = self._check_actions(actions)
+        n = self.num_envs
+        again = np.flatnonzero(self._autoreset)
+        if again.size:
+            self._draw_starts(again, {})
+        flags = np.empty(n), np.empty(n, dtype=bool), np.empty(n, dtype=bool)
+        obs = self._blank.copy()  # numpy's memcpy of each env's potential and a zero mask, then the set bins
+        info = self._run(~self._autoreset, self._push_angles(actions), again, flags, obs, infos=True)
+        return (obs, *flags, info)
+
+    def _run(self, push: np.ndarray, alpha: np.ndarray, again: np.ndarray | None = None, flags: tuple | None = None,
+             obs: np.ndarray | None = None, infos: bool = False) -> dict | None:
+        """``step_kernel`` over every env (in ``num_threads`` blocks) with the sections the
+        arguments ask for; returns the info dict when ``infos``."""
+        t, n, none = self._tables, self.num_envs, self._none
+        out = ((np.empty(n), np.empty((n, t.width)), np.empty(n), np.empty(n, np.int64), np.empty(n, dtype=bool),
+                np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n), np.empty(n, dtype=bool)) if infos
+               else (none["f"], none["f2"], none["f"], none["i"], none["b"], none["i"], none["i"], none["f"], none["b"]))
+        self.run_blocks(step_kernel, push, alpha, none["i"] if again is None else again, self._elapsed,
+                        -1 if self.max_episode_steps is None else self.max_episode_steps, self._rows, self._theta,
+                        self._alpha, self._full, self._bel, self._pushes, self._term, t.uf, t.Ms, t.cs, t.stable, t.us,
+                        t.ns, t.svs, t.periods, t.separated, t.optimal, t.goldberg, flags is not None,
+                        *(flags or (none["f"], none["b"], none["b"])), self._autoreset,
+                        none["obs"] if obs is None else obs, infos, *out)
+        if not infos:
+            return None
+        info = dict(zip(_INFO_KEYS, out[:-1]))
+        every = np.ones(n, dtype=bool)
+        for key in _INFO_KEYS:
+            info[f"_{key}"] = out[-1] if key == "alpha" else every
+        return info
+
+    def _push_angles(self, actions: np.ndarray) -> np.ndarray:
         if self._discrete:
-            alpha = TWO_PI * actions.astype(np.int64) / self._ref.n_angles
-        else:
-            alpha = math.pi * actions.reshape(self.num_envs).astype(np.float64)
-        t = self._tables
-        self.run_blocks(push_all, alpha, mask, self._rows, self._theta, self._alpha, self._full, self._bel,
-                        self._pushes, self._term, self._belief, t.uf, t.Ms, t.cs, t.stable, t.us, t.ns, t.svs,
-                        t.periods, t.separated)
+            return TWO_PI * actions.astype(np.int64) / self._ref.n_angles
+        return math.pi * actions.reshape(self.num_envs).astype(np.float64)
+
+    def _step_envs(self, actions: np.ndarray, mask: np.ndarray):
+        self._run(mask, self._push_angles(actions))
         if self._obs_type == "candidates":
             self._write_obs(np.flatnonzero(mask))
         return np.full(self.num_envs, -1.0), self._term.copy()
@@ -339,9 +392,8 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         # A copy of each env's blank row (numpy's memcpy) and only the set bins written by the
         # kernel: at 1024 envs ~3x faster than numba's row loops writing whole rows, and than
         # updating a kept buffer's bins in place plus a copy (benchmarks/bench_vector.py).
-        t = self._tables
         obs = self._blank.copy()
-        self.run_blocks(mask_bins, self._alpha, self._full, self._bel, self._rows, t.Ms, t.stable, obs)
+        self._run(self._none["no_push"], self._none["alpha"], obs=obs)
         return obs
 
     def _check_actions(self, actions: Any) -> np.ndarray:
@@ -361,18 +413,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         raise ValueError(f"actions: expected an element of {space}, got {actions!r}")
 
     def _infos(self) -> dict:
-        t, n = self._tables, self.num_envs
-        period, optimal, goldberg, alpha = np.empty(n), np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n)
-        pushed = np.empty(n, dtype=bool)
-        gather_infos(self._rows, self._pushes, self._alpha, t.periods, t.optimal, t.goldberg,
-                     period, optimal, goldberg, alpha, pushed)
-        info = {"orientation": self._theta.copy(), "belief": self._belief.copy(), "period": period,
-                "pushes": self._pushes.copy(), "is_success": self._term.copy(),
-                "optimal_pushes": optimal, "goldberg_pushes": goldberg, "alpha": alpha}
-        every = np.ones(n, dtype=bool)
-        for key in list(info):
-            info[f"_{key}"] = pushed if key == "alpha" else every
-        return info
+        return self._run(self._none["no_push"], self._none["alpha"], infos=True)
 
     # ------------------------------------------------------------------ rendering
     def render(self):

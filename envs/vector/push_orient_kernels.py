@@ -1,4 +1,4 @@
-"""Compiled kernels of the native ``PushOrient-v0`` vector env: one push of every env at once.
+"""Compiled kernels of the native ``PushOrient-v0`` vector env: a whole step of every env at once.
 
 The arithmetic is the single env's, operation for operation (``TransferFunction.scalar`` and
 ``apply``, ``TransferFunction.next_indices``, ``Belief.is_oriented``, ``Belief.mask``,
@@ -20,7 +20,7 @@ from envs.angles import TWO_PI
 from envs.jit import njit
 from envs.transfer import ORIENTATION_TOL
 
-__all__ = ["push_all", "mask_bins", "candidate_rows", "gather_infos", "useful_pushes"]
+__all__ = ["step_kernel", "candidate_rows", "useful_pushes"]
 
 
 @njit
@@ -101,89 +101,142 @@ def _oriented(bel, e, M, n, stable, m, a, T):
 
 
 @njit
-def push_all(lo, hi, alpha, mask, rows, theta, alpha_prev, full, bel, pushes, terminated, belief,
-             uf, Ms, cs, stable, us, ns, svs, periods, separated):
-    """Push every env ``e`` of ``lo:hi`` with ``mask[e]`` along ``alpha[e]``: orientation, belief, count,
-    termination and ``info["belief"]`` rows updated in place
-    (``envs.push_orient.PushOrientEnv.step``). The observation is written afterwards into a
-    fresh array (``mask_bins``): updating a kept buffer's bins here, in place, then copying it
-    cost more than this whole kernel at 1024 envs (scattered writes into 590 kB)."""
+def step_kernel(lo, hi, push, alpha, again_idx, elapsed, max_steps, rows, theta, alpha_prev, full, bel, pushes, term,
+                uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg,
+                flags, reward, terminated, truncated, autoreset, obs, infos, orientation, belief, period,
+                pushes_out, success, optimal_out, goldberg_out, alpha_out, pushed):
+    """Envs ``lo:hi`` in one pass, each section on when its switch says so:
+
+    1. the envs in ``again_idx`` (part and orientation already drawn) start their episode;
+    2. every env ``e`` with ``push[e]`` is pushed along ``alpha[e]``: orientation, belief,
+       count and termination (``envs.push_orient.PushOrientEnv.step``);
+    3. ``flags``: ``ArrayVectorEnv.step``'s ``"next_step"`` bookkeeping: a pushed env gets
+       reward -1, its step counted and truncation at ``max_steps`` (< 0: never); an env of
+       ``again_idx`` reward 0 and flags False; ``autoreset`` becomes terminated or truncated;
+    4. ``obs`` (not empty): the set bins of ``Belief.mask`` into ``obs[e, :n_bins]``, which
+       must be zero (a full belief: every bin);
+    5. ``infos``: ``info["belief"]`` (``Belief.orientation_list`` sorted, NaN-padded; all NaN
+       for the whole circle) and the per-part and per-push infos.
+
+    One function, no helper taking arrays: numba counts references at each call of a compiled
+    helper with array arguments, and with helpers for the push and the rows this pass cost
+    twice as much. Env ``e`` writes only its own rows: blocks of envs may run on threads."""
     new = np.zeros(bel.shape[1], dtype=np.bool_)
     tmp = np.empty(bel.shape[1])
     width = belief.shape[1]
-    for e in range(lo, hi):  # env e writes only its own rows: blocks of envs may run on threads
-        if not mask[e]:
-            continue
+    n_bins = obs.shape[1] // 2
+    scale = n_bins / TWO_PI
+    for j in range(again_idx.shape[0]):
+        e = again_idx[j]
+        if lo <= e < hi:
+            full[e] = True
+            for i in range(bel.shape[1]):
+                bel[e, i] = False
+            alpha_prev[e] = 0.0
+            pushes[e] = 0
+            term[e] = False
+            elapsed[e] = 0
+    for e in range(lo, hi):
         m = rows[e]
-        al = alpha[e]
-        T = periods[m]
-        n = ns[m]
         M = Ms[m]
-        # TransferFunction.apply -> scalar: theta' = alpha + pi - F(alpha + pi - theta)
-        phi = al + math.pi - theta[e]
-        q = math.floor((phi - us[m, 0]) / T)
-        p = phi - q * T
-        k = _bisect_right(us, m, n + 1, p) - 1
-        k = 0 if k < 0 else (n - 1 if k >= n else k)
-        out = _mod_2pi(al + math.pi - (svs[m, k] + q * T))
-        theta[e] = 0.0 if out >= TWO_PI else out
-        # Belief.push: the whole circle goes to every stable point; else next_indices
-        was_full = full[e]
-        if was_full:
-            for j in range(M):
-                bel[e, j] = True
-            full[e] = False
-        else:
-            for j in range(M):
-                new[j] = False
-            shift = al - alpha_prev[e]
-            uf0 = uf[m, 0]
-            c = cs[m]
-            for j in range(M):
+        if push[e]:
+            al = alpha[e]
+            T = periods[m]
+            n = ns[m]
+            # TransferFunction.apply -> scalar: theta' = alpha + pi - F(alpha + pi - theta)
+            phi = al + math.pi - theta[e]
+            q = math.floor((phi - us[m, 0]) / T)
+            p = phi - q * T
+            k = _bisect_right(us, m, n + 1, p) - 1
+            k = 0 if k < 0 else (n - 1 if k >= n else k)
+            out = _mod_2pi(al + math.pi - (svs[m, k] + q * T))
+            theta[e] = 0.0 if out >= TWO_PI else out
+            # Belief.push: the whole circle goes to every stable point; else next_indices
+            if full[e]:
+                for j in range(M):
+                    bel[e, j] = True
+                full[e] = False
+            else:
+                for j in range(M):
+                    new[j] = False
+                shift = al - alpha_prev[e]
+                uf0 = uf[m, 0]
+                c = cs[m]
+                for j in range(M):
+                    if bel[e, j]:
+                        i = _bisect_right(uf, m, M + 1, _mod_2pi((shift - uf0) + stable[m, j]) + uf0) - 1
+                        i = (0 if i < 0 else (M - 1 if i >= M else i)) + c
+                        new[i - M if i >= M else i] = True  # (i + c) % M: integer divisions were a third of this
+                for j in range(M):
+                    bel[e, j] = new[j]
+            alpha_prev[e] = al
+            pushes[e] += 1
+            # Belief.is_oriented: one stable class, or (classes within the tolerance) the slow test
+            first, same, r = -1, True, 0
+            for j in range(M):  # r = j % n, counted
                 if bel[e, j]:
-                    i = _bisect_right(uf, m, M + 1, _mod_2pi((shift - uf0) + stable[m, j]) + uf0) - 1
-                    i = (0 if i < 0 else (M - 1 if i >= M else i)) + c
-                    new[i - M if i >= M else i] = True  # (i + c) % M: integer divisions were a third of this kernel
-            for j in range(M):
-                bel[e, j] = new[j]
-        alpha_prev[e] = al
-        pushes[e] += 1
-        a = al + math.pi
-        # Belief.is_oriented: one stable class, or (classes within the tolerance) the slow test
-        first, same, r = -1, True, 0
-        for j in range(M):  # r = j % n, counted
-            if bel[e, j]:
-                if first < 0:
-                    first = r
-                elif r != first:
-                    same = False
-                    break
-            r = 0 if r + 1 == n else r + 1
-        terminated[e] = same or (not separated[m] and _oriented(bel, e, M, n, stable, m, a, T))
-        # Belief.orientation_list; a - stable[j] grows as j falls, so in that order the values
-        # rise but for one wrap (a - stable[j] spans less than 2*pi)
-        kk, w = 0, 0
-        for j in range(M - 1, -1, -1):
-            if bel[e, j]:
-                o = _mod_2pi(a - stable[m, j])
-                if kk and o < tmp[kk - 1]:
-                    w = kk
-                tmp[kk] = o
-                kk += 1
-        # rotated at the wrap, the row is sorted (checked: rounding could leave a tie unsorted)
-        for i in range(kk):
-            belief[e, i] = tmp[w + i] if w + i < kk else tmp[w + i - kk]
-        for i in range(1, kk):
-            if belief[e, i] < belief[e, i - 1]:
-                _insertion_sort(belief, e, kk)
-                break
-        if belief[e, kk - 1] >= TWO_PI:  # float % can round a tiny negative up to 2*pi
-            for i in range(kk):
-                if belief[e, i] >= TWO_PI:
-                    belief[e, i] = 0.0
-            _insertion_sort(belief, e, kk)
-        for i in range(kk, width):
+                    if first < 0:
+                        first = r
+                    elif r != first:
+                        same = False
+                        break
+                r = 0 if r + 1 == n else r + 1
+            term[e] = same or (not separated[m] and _oriented(bel, e, M, n, stable, m, al + math.pi, T))
+            if flags:
+                elapsed[e] += 1
+                reward[e] = -1.0
+                terminated[e] = term[e]
+                truncated[e] = 0 <= max_steps <= elapsed[e]
+        elif flags:
+            reward[e] = 0.0
+            terminated[e] = False
+            truncated[e] = False
+        if flags:
+            autoreset[e] = terminated[e] or truncated[e]
+        a = alpha_prev[e] + math.pi
+        if n_bins:
+            if full[e]:
+                for b in range(n_bins):
+                    obs[e, b] = 1.0
+            else:
+                for j in range(M):
+                    if bel[e, j]:
+                        obs[e, _bin(_mod_2pi(a - stable[m, j]), scale, n_bins)] = 1.0
+        if not infos:
+            continue
+        # info["belief"]: the row filled with NaN first (3x faster than padding after the values);
+        # a - stable[j] grows as j falls, so in that order the values rise but for one wrap
+        for i in range(width):
             belief[e, i] = np.nan
+        if not full[e]:
+            kk, w = 0, 0
+            for j in range(M - 1, -1, -1):
+                if bel[e, j]:
+                    o = _mod_2pi(a - stable[m, j])
+                    if kk and o < tmp[kk - 1]:
+                        w = kk
+                    tmp[kk] = o
+                    kk += 1
+            # rotated at the wrap, the row is sorted (checked: rounding could leave a tie unsorted)
+            for i in range(kk):
+                belief[e, i] = tmp[w + i] if w + i < kk else tmp[w + i - kk]
+            for i in range(1, kk):
+                if belief[e, i] < belief[e, i - 1]:
+                    _insertion_sort(belief, e, kk)
+                    break
+            if kk and belief[e, kk - 1] >= TWO_PI:  # float % can round a tiny negative up to 2*pi
+                for i in range(kk):
+                    if belief[e, i] >= TWO_PI:
+                        belief[e, i] = 0.0
+                _insertion_sort(belief, e, kk)
+        orientation[e] = theta[e]
+        period[e] = periods[m]
+        pushes_out[e] = pushes[e]
+        success[e] = term[e]
+        optimal_out[e] = optimal[m]
+        goldberg_out[e] = goldberg[m]
+        pushed[e] = pushes[e] > 0
+        alpha_out[e] = alpha_prev[e] if pushes[e] > 0 else np.nan
 
 
 @njit
@@ -196,38 +249,6 @@ def _insertion_sort(a, r, k):
             a[r, j + 1] = a[r, j]
             j -= 1
         a[r, j + 1] = x
-
-
-@njit
-def mask_bins(lo, hi, alpha_prev, full, bel, rows, Ms, stable, obs):
-    """The set bins of ``Belief.mask`` into ``obs[lo:hi, :n_bins]``, which must be zero (a full
-    belief: every bin)."""
-    n_bins = obs.shape[1] // 2
-    scale = n_bins / TWO_PI
-    for e in range(lo, hi):
-        if full[e]:
-            for b in range(n_bins):
-                obs[e, b] = 1.0
-            continue
-        m = rows[e]
-        a = alpha_prev[e] + math.pi
-        for j in range(Ms[m]):
-            if bel[e, j]:
-                obs[e, _bin(_mod_2pi(a - stable[m, j]), scale, n_bins)] = 1.0
-
-
-@njit
-def gather_infos(rows, pushes, alpha_prev, periods, optimal, goldberg, period_out, optimal_out, goldberg_out,
-                 alpha_out, pushed_out):
-    """The per-part and per-push infos of every env in one pass (numpy's fancy indexing and
-    ``np.where`` took five passes): ``alpha`` NaN and ``pushed`` False before a first push."""
-    for e in range(len(rows)):
-        m = rows[e]
-        period_out[e] = periods[m]
-        optimal_out[e] = optimal[m]
-        goldberg_out[e] = goldberg[m]
-        pushed_out[e] = pushes[e] > 0
-        alpha_out[e] = alpha_prev[e] if pushes[e] > 0 else np.nan
 
 
 @njit
@@ -262,7 +283,7 @@ def candidate_rows(idx, rows, alpha_prev, full, bel, uf, Ms, cs, stable, pot, n_
 def useful_pushes(rows, alpha_prev, full, bel, uf, Ms, cs, stable, n_angles, out):
     """``envs.belief.Belief.useful_pushes(n_angles)`` of every env into ``out[e]``: whether the
     grid push ``k`` changes env ``e``'s set of stable points (all True before the first push and
-    where no push changes it), with ``push_all``'s arithmetic."""
+    where no push changes it), with ``step_kernel``'s arithmetic."""
     new = np.zeros(bel.shape[1], dtype=np.bool_)
     for e in range(len(rows)):
         if full[e]:
