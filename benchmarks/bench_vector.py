@@ -15,7 +15,9 @@ Prints, in one run (``python -m benchmarks.bench_vector``):
    ``subproc``, for both envs, as ``training.train`` builds them.
 
 Random actions, sampled beforehand; resets included (autoreset). Each figure is the best of
-``--repeats`` timings, the one least disturbed by other load on the machine.
+``--repeats`` timings, the one least disturbed by other load on the machine. Then, at 1024
+envs, the steady-state ratio: the median over ``--blocks`` blocks alternating with
+``CartPoleVectorEnv`` in one process, without resets between blocks (``steady_ratios``).
 """
 
 from __future__ import annotations
@@ -57,6 +59,34 @@ def vector_steps_per_second(env_id: str, num_envs: int, mode: str, kwargs: dict,
     return best
 
 
+def steady_ratios(env_id: str, kwargs: dict, num_envs: int, blocks: int, block_s: float) -> list[float]:
+    """Ratios of env steps/s to ``CartPoleVectorEnv`` over ``blocks`` alternating blocks of about
+    ``block_s`` seconds each, both envs stepping on without resets between blocks (the first two
+    blocks, while the episodes still end in step, are dropped): steadier under shared load than
+    a best-of timing, since each block is compared with the CartPole block beside it."""
+    pair = [gym.make_vec(env_id, num_envs=num_envs, **kwargs), gym.make_vec("CartPole-v1", num_envs=num_envs)]
+    actions = []
+    for vec in pair:
+        vec.action_space.seed(0)
+        vec.reset(seed=0)
+        actions.append([vec.action_space.sample() for _ in range(64)])
+        vec.step(actions[-1][0])
+    out = []
+    for b in range(blocks + 2):
+        rates = []
+        for vec, acts in zip(pair, actions):
+            calls, t0 = 0, time.perf_counter()
+            while time.perf_counter() - t0 < block_s:
+                vec.step(acts[calls % len(acts)])
+                calls += 1
+            rates.append(calls / (time.perf_counter() - t0))
+        if b >= 2:
+            out.append(rates[0] / rates[1])
+    for vec in pair:
+        vec.close()
+    return out
+
+
 def ppo_steps_per_second(env_id: str, kwargs: dict, vec: str, n_envs: int, timesteps: int) -> float:
     from stable_baselines3 import PPO
 
@@ -85,6 +115,8 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--ppo-timesteps", type=int, default=8192)
     p.add_argument("--ppo-envs", type=int, default=8)
     p.add_argument("--no-ppo", action="store_true")
+    p.add_argument("--blocks", type=int, default=8, help="alternating blocks of the steady-state rows")
+    p.add_argument("--block-s", type=float, default=0.15, help="seconds per block")
     args = p.parse_args(argv)
     import torch
 
@@ -121,6 +153,13 @@ def main(argv: list[str] | None = None) -> None:
                                                    args.repeats)
                     print(f"| {label}, num_threads={k} | " + " | ".join("-" for _ in SIZES[:-1])
                           + f" | {rate:,.0f} ({rate / cart[n]:.2f}x) |")
+
+    n = SIZES[-1]
+    print(f"\nsteady state at {n} envs: ratio to CartPoleVectorEnv over {args.blocks} alternating blocks "
+          f"of {args.block_s} s (median, min-max)")
+    for label, env_id, kw, target in rows:
+        r = steady_ratios(env_id, kw, n, args.blocks, args.block_s)
+        print(f"| {label} | {np.median(r):.2f}x ({min(r):.2f}-{max(r):.2f}) | target >= {target}x |")
 
     if args.no_ppo:
         return
