@@ -199,8 +199,8 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
     ## Arguments
     ``num_envs``, ``max_episode_steps`` (None: no limit), ``autoreset_mode``, ``world_pool``,
     ``num_threads`` (the step's compiled loop in that many blocks of envs, one per thread;
-    None: ``envs.vector.base.default_threads``, the cores from 256 envs on: 1.34x the steps/s
-    of one thread at 1024 envs on 2 cores; the answers are the same for any number), and every
+    None: ``envs.vector.base.default_threads``, the cores from 256 envs on: 1.3-1.8x the
+    steps/s of one thread at 1024 envs on 2 cores; the answers are the same for any number), and every
     argument of ``NHUnicycleEnv`` with its default.
     """
 

@@ -39,9 +39,11 @@ seeding stays deterministic.
 ``num_envs``, ``max_episode_steps`` (20 as registered; ``make_vec`` passes it),
 ``autoreset_mode`` (``"next_step"`` or ``"same_step"``), the single env's kwargs, and for
 random parts ``part_pool_size`` (default ``min(256, 8 * num_envs)``) and ``part_reuse``
-(default 64), ``num_threads`` (the step's pass in that many blocks of envs, one per thread; None: one, since at 1024 envs on 2 cores two threads measured slower
-than one; the answers are the same for any number). ``reset(options=...)`` takes the single env's keys (``"orientation"``,
-``"part"``, ``"com"``), each one value for every env or a sequence of ``num_envs`` values.
+(default 64), ``num_threads`` (the step's pass in that many blocks of envs, one per thread;
+None: one, since at 1024 envs on 2 cores two threads measured slower than one; the answers
+are the same for any number). ``reset(options=...)`` takes the single env's keys
+(``"orientation"``, ``"part"``, ``"com"``), each one value for every env or a sequence of
+``num_envs`` values.
 
 >>> import gymnasium as gym, numpy as np, envs
 >>> vec = gym.make_vec("PushOrient-v0", num_envs=4, part="rectangle", action_type="discrete")
