@@ -181,6 +181,29 @@ def test_threads_change_nothing(part):
                                                                 num_threads=k))
 
 
+def test_cpu_quota_reads_cgroup_limits(tmp_path):
+    from envs.vector.base import cpu_quota
+
+    none = tmp_path / "none"
+    assert cpu_quota(str(tmp_path), str(none)) is None  # nothing to read: no limit
+    v1 = tmp_path / "cpu"
+    v1.mkdir()
+    (v1 / "cpu.cfs_period_us").write_text("100000\n")
+    (v1 / "cpu.cfs_quota_us").write_text("-1\n")
+    assert cpu_quota(str(tmp_path), str(none)) is None
+    (v1 / "cpu.cfs_quota_us").write_text("150000\n")
+    assert cpu_quota(str(tmp_path), str(none)) == 2  # 1.5 CPUs, rounded up
+    (tmp_path / "cpu.max").write_text("max 100000\n")  # v2 at the root takes precedence
+    assert cpu_quota(str(tmp_path), str(none)) is None
+    (tmp_path / "job").mkdir()
+    (tmp_path / "job" / "cpu.max").write_text("300000 100000\n")
+    proc = tmp_path / "self_cgroup"
+    proc.write_text("0::/job\n")
+    assert cpu_quota(str(tmp_path), str(proc)) == 3  # this process's own cgroup first
+    (tmp_path / "job" / "cpu.max").write_text("50000 100000\n")
+    assert cpu_quota(str(tmp_path), str(proc)) == 1
+
+
 def test_default_threads_from_256_envs():
     from envs.vector.base import MAX_THREADS, THREAD_MIN_ENVS, default_threads
 

@@ -23,14 +23,17 @@ object array, and ``info["final_info"]`` hold the last observation and info, mas
 Threads: a subclass's compiled per-env loops take a block ``lo:hi`` of envs and release the
 GIL (``envs.jit``), and each env writes only its own rows, so :meth:`ArrayVectorEnv.run_blocks`
 runs one block per thread (``num_threads``; by default, for a subclass whose
-``threads_by_default`` is True, the cores this process may use, at most ``MAX_THREADS``, from
+``threads_by_default`` is True, the cores this process may use (its CPU affinity within its
+cgroup's quota, as a container or a cluster scheduler sets it), at most ``MAX_THREADS``, from
 ``THREAD_MIN_ENVS`` envs on: below that a thread's hand-over costs more than the loop; pass
-``num_threads=1`` where processes share the cores, e.g. many Ray runners). The answers do not
+``num_threads=1`` where processes share the cores without such limits, e.g. many Ray runners
+on one machine). The answers do not
 depend on the number of threads (tests).
 """
 
 from __future__ import annotations
 
+import math
 import os
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
@@ -40,7 +43,7 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 
 from ..checks import check_int
 
-__all__ = ["ArrayVectorEnv", "AUTORESET_MODES", "THREAD_MIN_ENVS", "MAX_THREADS", "default_threads"]
+__all__ = ["ArrayVectorEnv", "AUTORESET_MODES", "THREAD_MIN_ENVS", "MAX_THREADS", "cpu_quota", "default_threads"]
 
 AUTORESET_MODES = ("next_step", "same_step")
 #: From this many envs on, ``num_threads=None`` runs the compiled loops on several threads.
@@ -49,16 +52,50 @@ THREAD_MIN_ENVS = 256
 MAX_THREADS = 8
 
 
+def cpu_quota(root: str = "/sys/fs/cgroup", proc_cgroup: str = "/proc/self/cgroup") -> int | None:
+    """The CPUs this process's cgroup may use, rounded up (a container's or a scheduler's limit:
+    cgroup v2 ``cpu.max``, else v1 ``cpu.cfs_quota_us`` / ``cpu.cfs_period_us``); None without a
+    limit or where the files cannot be read."""
+    def read(path: str) -> str | None:
+        try:
+            with open(path) as f:
+                return f.read().strip()
+        except OSError:
+            return None
+
+    here = None
+    for line in (read(proc_cgroup) or "").splitlines():
+        if line.startswith("0::"):  # the v2 hierarchy's path of this process
+            here = line[3:].strip("/")
+    for path in ([os.path.join(root, here, "cpu.max")] if here else []) + [os.path.join(root, "cpu.max")]:
+        text = read(path)
+        if text:
+            quota, _, period = text.partition(" ")
+            if quota == "max":
+                return None
+            try:
+                return max(1, math.ceil(int(quota) / int(period or 100000)))
+            except ValueError:
+                return None
+    quota, period = (read(os.path.join(root, "cpu", f"cpu.cfs_{k}_us")) for k in ("quota", "period"))
+    try:
+        q, p = int(quota), int(period)
+    except (TypeError, ValueError):
+        return None
+    return max(1, math.ceil(q / p)) if q > 0 and p > 0 else None
+
+
 def default_threads(num_envs: int) -> int:
-    """``num_threads=None``: the cores this process may use (at most ``MAX_THREADS``) from
-    ``THREAD_MIN_ENVS`` envs on, else 1."""
+    """``num_threads=None``: the cores this process may use (its CPU affinity, within its
+    cgroup's quota; at most ``MAX_THREADS``) from ``THREAD_MIN_ENVS`` envs on, else 1."""
     if num_envs < THREAD_MIN_ENVS:
         return 1
     try:
         cores = len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not on Linux
         cores = os.cpu_count() or 1
-    return max(1, min(cores, MAX_THREADS))
+    quota = cpu_quota()
+    return max(1, min(cores, quota or cores, MAX_THREADS))
 
 
 class ArrayVectorEnv(VectorEnv):
