@@ -62,7 +62,7 @@ def vector_steps_per_second(env_id: str, num_envs: int, mode: str, kwargs: dict,
 def steady_ratios(env_id: str, kwargs: dict, num_envs: int, blocks: int, block_s: float) -> list[float]:
     """Ratios of env steps/s to ``CartPoleVectorEnv`` over ``blocks`` alternating blocks of about
     ``block_s`` seconds each, both envs stepping on without resets between blocks (the first two
-    blocks, while the episodes still end in step, are dropped): steadier under shared load than
+    blocks, while the episodes still end in lockstep, are dropped): steadier under shared load than
     a best-of timing, since each block is compared with the CartPole block beside it."""
     pair = [gym.make_vec(env_id, num_envs=num_envs, **kwargs), gym.make_vec("CartPole-v1", num_envs=num_envs)]
     actions = []
@@ -115,7 +115,7 @@ def main(argv: list[str] | None = None) -> None:
     p.add_argument("--ppo-timesteps", type=int, default=8192)
     p.add_argument("--ppo-envs", type=int, default=8)
     p.add_argument("--no-ppo", action="store_true")
-    p.add_argument("--blocks", type=int, default=8, help="alternating blocks of the steady-state rows")
+    p.add_argument("--blocks", type=int, default=8, help="alternating blocks of the steady-state rows (0: none)")
     p.add_argument("--block-s", type=float, default=0.15, help="seconds per block")
     args = p.parse_args(argv)
     import torch
@@ -155,15 +155,23 @@ def main(argv: list[str] | None = None) -> None:
                           + f" | {rate:,.0f} ({rate / cart[n]:.2f}x) |")
 
     n = SIZES[-1]
-    print(f"\nsteady state at {n} envs: ratio to CartPoleVectorEnv over {args.blocks} alternating blocks "
-          f"of {args.block_s} s (median, min-max)")
-    for label, env_id, kw, target in rows:
-        r = steady_ratios(env_id, kw, n, args.blocks, args.block_s)
-        print(f"| {label} | {np.median(r):.2f}x ({min(r):.2f}-{max(r):.2f}) | target >= {target}x |")
-
+    if args.blocks > 0:
+        _steady(rows, n, args.blocks, args.block_s)
     if args.no_ppo:
         return
-    print(f"\nPPO training throughput (timesteps/s, {args.ppo_envs} envs, n_steps=128, 1 epoch, CPU)")
+    _ppo_rows(args.ppo_envs, args.ppo_timesteps)
+
+
+def _steady(rows: list, n: int, blocks: int, block_s: float) -> None:
+    print(f"\nsteady state at {n} envs: ratio to CartPoleVectorEnv over {blocks} alternating blocks "
+          f"of {block_s} s (median, min-max)")
+    for label, env_id, kw, target in rows:
+        r = steady_ratios(env_id, kw, n, blocks, block_s)
+        print(f"| {label} | {np.median(r):.2f}x ({min(r):.2f}-{max(r):.2f}) | target >= {target}x |")
+
+
+def _ppo_rows(n_envs: int, timesteps: int) -> None:
+    print(f"\nPPO training throughput (timesteps/s, {n_envs} envs, n_steps=128, 1 epoch, CPU)")
     print("| env | --vec native | --vec subproc | native / subproc |")
     print("|---|---|---|---|")
     for label, env_id, kw in (("PushOrient-v0 fixed", "PushOrient-v0", {}),
@@ -171,8 +179,8 @@ def main(argv: list[str] | None = None) -> None:
         if not _available(env_id):
             print(f"| {label} | (no native vector env) | | |")
             continue
-        native = ppo_steps_per_second(env_id, kw, "native", args.ppo_envs, args.ppo_timesteps)
-        sub = ppo_steps_per_second(env_id, kw, "subproc", args.ppo_envs, args.ppo_timesteps)
+        native = ppo_steps_per_second(env_id, kw, "native", n_envs, timesteps)
+        sub = ppo_steps_per_second(env_id, kw, "subproc", n_envs, timesteps)
         print(f"| {label} | {native:,.0f} | {sub:,.0f} | {native / sub:.2f}x |")
 
 

@@ -327,9 +327,8 @@ def distance_fields(world: World, goals_xy: Any, radius: float = 0.0, resolution
     field for a goal whose corners were seen before costs a compiled minimum over four rows
     (about 10 us at 51 x 51 nodes) instead of Dijkstra runs.
     """
-    _, _, free, _ = _grid_graph(world, radius, resolution)
     g = np.asarray(goals_xy, dtype=float).reshape(-1, 2)
-    out = np.empty((len(g), *free.shape))
+    out = np.empty((len(g), *field_shape(world, radius, resolution)))
     write_distance_fields(out, np.arange(len(g)), world, g, radius, resolution)
     return out
 
@@ -344,11 +343,14 @@ def write_distance_fields(out: np.ndarray, out_rows: np.ndarray, world: World, g
     ny, nx = free.shape
     if out.ndim != 3 or out.shape[1] < ny or out.shape[2] < nx or out.dtype != np.float64:
         raise ValueError(f"out: expected a float64 array (E, >= {ny}, >= {nx}), got {out.dtype} {out.shape}")
+    rows = np.asarray(out_rows, dtype=np.int64)
+    if rows.shape != (len(g),) or (len(rows) and not (0 <= rows.min() and rows.max() < out.shape[0])):
+        raise ValueError(f"out_rows: expected {len(g)} row indices of out (0 .. {out.shape[0] - 1}), got {out_rows!r}")
     xmin, ymin = world.bounds[:2]
     node, w = _goal_corners(g, xs, ys, free, float(xmin), float(ymin), float(resolution))
     store = _row_store(world, radius, resolution)
     store.ensure(graph, node[w < np.inf], free)
-    _corner_minimum(store.rows, store.slot, node, w, out, np.asarray(out_rows, dtype=np.int64), ny, nx)
+    _corner_minimum(store.rows, store.slot, node, w, out, rows, ny, nx)
     return ny, nx
 
 

@@ -185,3 +185,61 @@ def field_at(f, x, y):
     corners = ((0, 0), (1, 0), (0, 1), (1, 1))
     return min((float(v) + f.resolution * math.hypot(tx - cx, ty - cy) for v, (cx, cy) in zip(d, corners)
                 if v < math.inf), default=math.inf)
+
+
+def draw_pairs(world, checker, starts, goals, rng):
+    """``envs.vector.nh_pairs.draw_pairs`` by numpy, as it was written before its compiled
+    rounds: every round's candidates labelled and footprint-tested together
+    (``rng.uniform``, ``checker.poses_free``), the picks by argmax."""
+    from envs.grid import component_labels
+    from envs.nh_unicycle import CONNECT_RES, MIN_GOAL_DISTANCE
+
+    m = len(starts)
+    S = np.array([np.zeros(3) if s is None else s for s in starts], dtype=float).reshape(m, 3)
+    G = np.array([np.zeros(3) if g is None else g for g in goals], dtype=float).reshape(m, 3)
+    have_s = np.array([s is not None for s in starts], dtype=bool)
+    have_g = np.array([g is not None for g in goals], dtype=bool)
+    R, grid = checker.R, checker.grid
+    labels = component_labels(world, R, CONNECT_RES)
+
+    def label(p):
+        fx, fy = (p[..., 0] - grid.x0) / grid.res, (p[..., 1] - grid.y0) / grid.res
+        ix = np.clip((fx + 0.5).astype(np.int64), 0, grid.nx - 1)
+        iy = np.clip((fy + 0.5).astype(np.int64), 0, grid.ny - 1)
+        lb = grid.values[iy, ix] - np.hypot(fx - ix, fy - iy) * grid.res
+        return np.where((fx >= -0.5) & (fy >= -0.5) & (lb > R), labels[iy, ix], 0), lb
+
+    drawn, tries = np.zeros(m, dtype=bool), np.zeros(m, dtype=np.int64)
+    xmin, ymin, xmax, ymax = world.bounds
+    for _ in range(200):
+        todo = np.flatnonzero(~(have_s & have_g))
+        if todo.size == 0:
+            return S, G
+        k = 32
+        cand = rng.uniform((xmin, ymin, -math.pi), (xmax, ymax, math.pi), size=(todo.size, k, 3))
+        lab, lb = label(cand)
+        good = lb > R + CONNECT_RES / 2
+        flat = good.reshape(-1)
+        flat[flat] = checker.poses_free(cand.reshape(-1, 3)[flat])
+        first = np.argmax(good, axis=1)
+        new = ~have_s[todo] & ~have_g[todo] & good.any(axis=1)
+        fresh = todo[new]
+        S[fresh], have_s[fresh], drawn[fresh], tries[fresh] = cand[new, first[new]], True, True, -1
+        part = np.flatnonzero(have_s[todo] != have_g[todo])
+        if part.size:
+            rows = todo[part]
+            fixed = np.where(have_s[rows, None], S[rows], G[rows])
+            flab, _ = label(fixed)
+            c = cand[part]
+            ok = good[part] & (lab[part] == flab[:, None]) & (flab[:, None] > 0) & (
+                np.hypot(c[..., 0] - fixed[:, None, 0], c[..., 1] - fixed[:, None, 1]) >= MIN_GOAL_DISTANCE)
+            ok &= ~new[part, None] | (np.arange(k) > first[part, None])
+            hit = ok.any(axis=1)
+            p = c[np.arange(len(part)), np.argmax(ok, axis=1)]
+            for have, arr, sel in ((have_g, G, have_s[rows] & hit), (have_s, S, have_g[rows] & hit)):
+                arr[rows[sel]] = p[sel]
+                have[rows[sel]] = True
+            tries[rows] += 1
+            stuck = rows[~hit & drawn[rows] & (tries[rows] >= 3)]
+            have_s[stuck] = drawn[stuck] = False
+    raise ValueError("no pair")

@@ -2,8 +2,8 @@
 
 ``envs.potential.dijkstra_rows`` (bucket-queue Dijkstra) against ``scipy.sparse.csgraph.dijkstra``,
 exactly; ``distance_fields`` against the minimum over scipy's corner rows, exactly (and written in
-place into a table's rows); the vector env's batched start and goal draws against the single env's
-law; the lidar's
+place into a table's rows); the vector env's batched start and goal draws against their numpy formulation
+and the single env's conditions; the lidar's
 culled, angle-picked, multiplied-out ray tests against the rays x edges reference
 (``tests/reference_kernels.py``) at ray counts from 3 to ``MAX_RAYS``.
 """
@@ -64,15 +64,19 @@ def test_fields_written_in_place_are_distance_fields():
     assert (table[[1, 2, 4]] == -1.0).all() and (table[:, ny:] == -1.0).all() and (table[:, :, nx:] == -1.0).all()
     with pytest.raises(ValueError, match="out"):
         potential.write_distance_fields(np.zeros((7, ny - 1, nx)), rows, w, goals, 0.1, 0.2)
+    for bad in ([5, 0, 3], [5, 0, 3, 7], [5, 0, -1, 6]):
+        with pytest.raises(ValueError, match="out_rows"):
+            potential.write_distance_fields(table, bad, w, goals, 0.1, 0.2)
 
 
 @pytest.mark.parametrize("footprint", [Footprint(radius=0.2),
                                        Footprint(vertices=[(-0.35, -0.2), (0.3, -0.2), (0.3, 0.25), (-0.35, 0.2)])])
 @pytest.mark.parametrize("name", ["maze", "bugtrap", "random"])
-def test_drawn_pairs_follow_the_single_envs_law(name, footprint):
+def test_drawn_pairs_are_valid_and_the_reference_draws(name, footprint):
     """Starts and goals drawn in batches: free for the footprint, >= 3 m apart, joined in the
     conservative grid; the given ones kept. The draws skip the footprint test where the
-    clearance bound exceeds R + CONNECT_RES / 2; every pose they draw is checked here."""
+    clearance bound exceeds R + CONNECT_RES / 2; every pose they draw is checked here, and
+    they are the numbers of the numpy formulation that tests every candidate."""
     w = make_world(name, np.random.default_rng(7))
     checker = collision_checker(w, footprint)
     k = 60
@@ -87,10 +91,14 @@ def test_drawn_pairs_follow_the_single_envs_law(name, footprint):
         assert np.hypot(*(g[:2] - s[:2])) >= MIN_GOAL_DISTANCE
         assert connected(w, checker.R, s[:2], g[:2], CONNECT_RES)
         assert -np.pi <= s[2] <= np.pi and -np.pi <= g[2] <= np.pi
-    # the same generator state, the same draws
-    again = draw_pairs(w, checker, [None] * k, [None] * k, np.random.default_rng(8))
-    np.testing.assert_array_equal(again[0], S)
-    np.testing.assert_array_equal(again[1], G)
+    # the numbers of the numpy formulation (every candidate footprint-tested), and the
+    # generator left in the same state
+    for st, gl, seed in (([None] * k, [None] * k, 8), ([fixed_s] * 10 + [None] * 10, [None] * 10 + [fixed_g] * 10, 9)):
+        r1, r2 = np.random.default_rng(seed), np.random.default_rng(seed)
+        got, want = draw_pairs(w, checker, st, gl, r1), ref.draw_pairs(w, checker, st, gl, r2)
+        np.testing.assert_array_equal(got[0], want[0])
+        np.testing.assert_array_equal(got[1], want[1])
+        assert r1.random() == r2.random()
 
 
 def test_precomputed_rows_give_the_same_fields():

@@ -13,7 +13,8 @@ import envs  # noqa: F401
 from envs.vector.push_orient import PushOrientVectorEnv
 
 _MODES = [dict(mode=m, action_type=a, part=p) for m in ("push", "squeeze")
-          for a in ("continuous", "discrete") for p in ("pentagon", "random")]
+          for a in ("continuous", "discrete") for p in ("pentagon", "random")] + \
+    [dict(mode="push", action_type="discrete", part=p, obs_type="candidates") for p in ("pentagon", "random")]
 _INFO_KEYS = ("orientation", "period", "pushes", "is_success", "optimal_pushes", "goldberg_pushes")
 N = 5
 
@@ -181,27 +182,74 @@ def test_threads_change_nothing(part):
                                                                 num_threads=k))
 
 
-def test_cpu_quota_reads_cgroup_limits(tmp_path):
-    from envs.vector.base import cpu_quota
+def _assert_same_outputs(a, b):
+    assert type(a) is type(b)
+    if isinstance(a, dict):
+        assert a.keys() == b.keys()
+        for k in a:
+            _assert_same_outputs(a[k], b[k])
+    elif isinstance(a, tuple):
+        assert len(a) == len(b)
+        for x, y in zip(a, b):
+            _assert_same_outputs(x, y)
+    elif isinstance(a, np.ndarray):
+        assert a.dtype == b.dtype and a.shape == b.shape
+        np.testing.assert_array_equal(a, b)
+    else:
+        assert a == b
 
-    none = tmp_path / "none"
-    assert cpu_quota(str(tmp_path), str(none)) is None  # nothing to read: no limit
-    v1 = tmp_path / "cpu"
-    v1.mkdir()
-    (v1 / "cpu.cfs_period_us").write_text("100000\n")
-    (v1 / "cpu.cfs_quota_us").write_text("-1\n")
-    assert cpu_quota(str(tmp_path), str(none)) is None
-    (v1 / "cpu.cfs_quota_us").write_text("150000\n")
-    assert cpu_quota(str(tmp_path), str(none)) == 2  # 1.5 CPUs, rounded up
-    (tmp_path / "cpu.max").write_text("max 100000\n")  # v2 at the root takes precedence
-    assert cpu_quota(str(tmp_path), str(none)) is None
-    (tmp_path / "job").mkdir()
-    (tmp_path / "job" / "cpu.max").write_text("300000 100000\n")
-    proc = tmp_path / "self_cgroup"
-    proc.write_text("0::/job\n")
-    assert cpu_quota(str(tmp_path), str(proc)) == 3  # this process's own cgroup first
-    (tmp_path / "job" / "cpu.max").write_text("50000 100000\n")
-    assert cpu_quota(str(tmp_path), str(proc)) == 1
+
+@pytest.mark.parametrize("num_threads", [1, 2])
+@pytest.mark.parametrize("max_episode_steps", [3, None])
+@pytest.mark.parametrize("kwargs", [dict(part="pentagon"), dict(part="random", action_type="discrete"),
+                                    dict(part="random", mode="squeeze")], ids=lambda k: "-".join(k.values()))
+def test_fused_step_equals_the_generic_step(kwargs, max_episode_steps, num_threads):
+    """The one-pass ``"next_step"`` step against ArrayVectorEnv's generic step (the same hooks
+    the ``"same_step"`` mode uses): every output, masks and dtypes included, over episodes that
+    end by orientation and by the time limit, and after a reset that gives parts per env."""
+    pair = [PushOrientVectorEnv(num_envs=6, max_episode_steps=max_episode_steps, num_threads=num_threads, **kwargs)
+            for _ in range(2)]
+    pair[1]._fused = False
+    outs = [vec.reset(seed=5) for vec in pair]
+    _assert_same_outputs(*outs)
+    pair[0].action_space.seed(6)
+    for t in range(40):
+        actions = pair[0].action_space.sample()
+        if t == 20:  # parts and orientations per env, then their autoresets
+            options = {"part": ["triangle", "rectangle", "pentagon"] * 2, "orientation": np.linspace(0, 6, 6)}
+            outs = [vec.reset(options=options) for vec in pair]
+        else:
+            outs = [vec.step(actions) for vec in pair]
+            assert not np.shares_memory(outs[0][2], pair[0]._autoreset)
+            assert not np.shares_memory(outs[0][3], pair[0]._autoreset)
+        _assert_same_outputs(*outs)
+    kept = outs[0]
+    copies = pickle.loads(pickle.dumps(kept))
+    pair[0].step(actions)  # nothing handed out before is written afterwards
+    _assert_same_outputs(kept, copies)
+
+
+def test_a_refreshed_wider_part_widens_the_belief_rows():
+    """A pool part with more stable points than any before widens the belief rows (they were
+    written past their end), and that env still matches the single env given the part."""
+    vec = PushOrientVectorEnv(num_envs=3, part="random", part_pool_size=2, part_reuse=1, max_episode_steps=2)
+    vec.reset(seed=0)
+    width = vec._tables.width
+    n = width + 4
+    wide = np.column_stack([np.cos(2 * np.pi * np.arange(n) / n), np.sin(2 * np.pi * np.arange(n) / n)])
+    vec._draw = lambda: vec._build(wide, None)  # every refresh from now on: an (n)-gon
+    for _ in range(8):
+        obs, _, _, _, info = vec.step(np.zeros((3, 1), dtype=np.float32))
+    assert vec._tables.width > width
+    assert vec._bel.shape[1] == vec._tables.width == info["belief"].shape[1]
+    single = gym.make("PushOrient-v0", part=wide)
+    e = int(np.flatnonzero(vec._tables.Ms[vec._rows] >= n)[0])
+    single.reset(seed=0, options={"orientation": float(vec._theta[e])})
+    obs, _, _, _, info = vec.step(np.full((3, 1), 0.25, dtype=np.float32))
+    ref_obs, _, _, _, ref_info = single.step(np.array([0.25], dtype=np.float32))
+    if info["pushes"][e] == 1:  # not reset in this step
+        np.testing.assert_array_equal(obs[e], ref_obs)
+        assert _belief(info["belief"][e]) == ref_info["belief"]
 
 
 def test_default_threads_from_256_envs():

@@ -53,9 +53,10 @@ MAX_THREADS = 8
 
 
 def cpu_quota(root: str = "/sys/fs/cgroup", proc_cgroup: str = "/proc/self/cgroup") -> int | None:
-    """The CPUs this process's cgroup may use, rounded up (a container's or a scheduler's limit:
-    cgroup v2 ``cpu.max``, else v1 ``cpu.cfs_quota_us`` / ``cpu.cfs_period_us``); None without a
-    limit or where the files cannot be read."""
+    """The CPUs this process's cgroups let it use, rounded up (a container's or a scheduler's
+    limit): the tightest ``cpu.max`` from its cgroup v2 up to the root, else the v1 cpu
+    controller's ``cpu.cfs_quota_us / cpu.cfs_period_us`` (its own cgroup's and the root's);
+    None without a limit or where nothing can be read."""
     def read(path: str) -> str | None:
         try:
             with open(path) as f:
@@ -63,26 +64,35 @@ def cpu_quota(root: str = "/sys/fs/cgroup", proc_cgroup: str = "/proc/self/cgrou
         except OSError:
             return None
 
-    here = None
+    def ratio(quota: str | None, period: str | None) -> int | None:
+        try:
+            q, p = int(quota), int(period)
+        except (TypeError, ValueError):
+            return None
+        return max(1, math.ceil(q / p)) if q > 0 and p > 0 else None
+
+    v2, v1 = "", ""
     for line in (read(proc_cgroup) or "").splitlines():
-        if line.startswith("0::"):  # the v2 hierarchy's path of this process
-            here = line[3:].strip("/")
-    for path in ([os.path.join(root, here, "cpu.max")] if here else []) + [os.path.join(root, "cpu.max")]:
-        text = read(path)
+        hid, _, rest = line.partition(":")
+        ctrl, _, path = rest.partition(":")
+        if hid == "0" and ctrl == "":
+            v2 = path.strip("/")
+        elif "cpu" in ctrl.split(","):
+            v1 = path.strip("/")
+    limits, seen_v2 = [], False
+    parts = [p for p in v2.split("/") if p]
+    for k in range(len(parts), -1, -1):  # a cgroup is limited by every ancestor's cpu.max too
+        text = read(os.path.join(root, *parts[:k], "cpu.max"))
         if text:
+            seen_v2 = True
             quota, _, period = text.partition(" ")
-            if quota == "max":
-                return None
-            try:
-                return max(1, math.ceil(int(quota) / int(period or 100000)))
-            except ValueError:
-                return None
-    quota, period = (read(os.path.join(root, "cpu", f"cpu.cfs_{k}_us")) for k in ("quota", "period"))
-    try:
-        q, p = int(quota), int(period)
-    except (TypeError, ValueError):
-        return None
-    return max(1, math.ceil(q / p)) if q > 0 and p > 0 else None
+            limits.append(None if quota == "max" else ratio(quota, period or "100000"))
+    if not seen_v2:
+        for base in {os.path.join(root, "cpu", v1), os.path.join(root, "cpu")}:
+            quota, period = (read(os.path.join(base, f"cpu.cfs_{k}_us")) for k in ("quota", "period"))
+            limits.append(ratio(quota, period))
+    limits = [x for x in limits if x is not None]
+    return min(limits) if limits else None
 
 
 def default_threads(num_envs: int) -> int:

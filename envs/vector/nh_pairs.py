@@ -40,9 +40,9 @@ def _round(cand, todo, S, G, have_s, have_g, drawn, tries, values, x0, y0, res, 
     """One round of draws: env ``todo[t]`` tests its candidates ``cand[t]`` (k, 3) in order and takes
     what it lacks (see the module docstring); ``S``, ``G`` and the flags updated in place. A
     candidate is good when the clearance grid's lower bound there exceeds ``need`` (> R, the
-    circumscribed radius): that alone proves the footprint free at any heading, the proof
-    ``CollisionChecker.motion_free`` takes before any sweep, so no footprint test follows
-    (it cost 2-3 us a candidate, most of a draw)."""
+    circumscribed radius): that alone proves the footprint free at any heading (the proof
+    ``CollisionChecker.pose_free`` and ``motion_free`` take first, with a margin of 1e-9),
+    so no footprint test follows (it cost 2-3 us a candidate, most of a draw)."""
     k = cand.shape[1]
     for t in range(todo.shape[0]):
         r = todo[t]

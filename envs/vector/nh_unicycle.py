@@ -39,13 +39,13 @@ _PRECOMPUTE_ENVS = 128
 
 
 @njit
-def _start_state(idx, field, fn, fpar, pose, goal, tol_xy, tol_th, phi, success):
+def _start_state(idx, field, fn, fpar, pose, goal, tol, phi, success):
     """The potential at each new start and whether it already lies within the goal's tolerance
-    (``NHUnicycleEnv.reset``'s arithmetic; ``tol_th`` inf: any heading)."""
+    (``NHUnicycleEnv.reset``'s arithmetic; ``tol``: the env's ``_tol``, heading -1: any)."""
     for i in idx:
         phi[i] = field_at_kernel(field[i, :fn[i, 0], :fn[i, 1]], fpar[i], pose[i, 0], pose[i, 1])
         dx, dy = goal[i, 0] - pose[i, 0], goal[i, 1] - pose[i, 1]
-        success[i] = not (dx * dx + dy * dy > tol_xy * tol_xy) and abs(_wrap_pi(goal[i, 2] - pose[i, 2])) <= tol_th
+        success[i] = not (dx * dx + dy * dy > tol[2]) and (tol[1] < 0.0 or abs(_wrap_pi(goal[i, 2] - pose[i, 2])) <= tol[1])
 
 
 @njit
@@ -103,7 +103,7 @@ def _step_kernel(lo, hi, reward, done, act, mask, continuous, controls, speed, t
                 terms[i, 0] = weights[0] * (phi[i] - f)
             phi[i] = f
         dx, dy = goal[i, 0] - x, goal[i, 1] - y
-        ok = free and not dx * dx + dy * dy > tol[0] ** 2
+        ok = free and not dx * dx + dy * dy > tol[2]
         if ok and tol[1] >= 0.0:
             ok = abs(_wrap_pi(goal[i, 2] - th)) <= tol[1]
         success[i] = ok
@@ -229,7 +229,10 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         self._dict_obs = e.obs_type == "dict"
         self._controls = np.array([action_velocities(a, e.speed, e.turn_rate) for a in range(4)])
         self._weights = np.array([e.progress_reward, e.step_cost, e.goal_bonus, e.collision_penalty])
-        self._tol = np.array([e.goal_tolerance[0], -1.0 if e.goal_tolerance[1] is None else e.goal_tolerance[1]])
+        # (position, heading or -1, position ** 2 as Python computes it: libm's pow, which numba's
+        # x ** 2 (x * x) differs from in the last bit for some x)
+        self._tol = np.array([e.goal_tolerance[0], -1.0 if e.goal_tolerance[1] is None else e.goal_tolerance[1],
+                              e.goal_tolerance[0] ** 2])
         checker = collision_checker(e.world, e.footprint)
         self._margin, self._R = checker.margin, checker.R
         self._field_radius = max(0.0, e.footprint.inscribed_radius - FIELD_RES * math.sqrt(2) - 1e-9)
@@ -360,8 +363,8 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         self._terms[idx] = 0.0
         self._collision[idx] = False
         self._prev[idx] = 0.0
-        _start_state(idx, self._field, self._fn, self._fpar, self._pose, self._goal, e.goal_tolerance[0],
-                     e.goal_tolerance[1] if need_head else np.inf, self._phi, self._success)
+        _start_state(idx, self._field, self._fn, self._fpar, self._pose, self._goal, self._tol, self._phi,
+                     self._success)
 
     # ------------------------------------------------------------------ stepping
     def reset(self, *, seed: int | None = None, options: dict | None = None):

@@ -2,13 +2,15 @@
 
 ``gym.make_vec("PushOrient-v0", num_envs=1024)`` builds :class:`PushOrientVectorEnv` (the
 registration's ``vector_entry_point``) with every kwarg of ``envs.push_orient.PushOrientEnv``.
-One ``step`` is one compiled pass over all envs (``envs.vector.push_orient_kernels.step_kernel``):
-the single env's arithmetic operation for operation for the pushes, then each env's
-observation bins (into a copy of every env's potential and a zero mask) and infos; in
-``"next_step"`` mode with the belief observation the autoreset bookkeeping is in the same
-pass (the ended envs' next part and orientation are drawn first, in Python, from
-``np_random``). So from the same part, start orientation and actions the observations,
-rewards, flags and infos equal the single env's.
+In ``"next_step"`` mode with the belief observation (the defaults) one ``step`` is one
+compiled pass over all envs (``envs.vector.push_orient_kernels.step_kernel``): the ended
+envs start their next episode (part and orientation drawn first, in Python, from
+``np_random``), the others are pushed with the single env's arithmetic operation for
+operation, then each env's flags, observation bins (into a copy of every env's potential and
+a zero mask) and infos. Otherwise the push, the observation and the infos are separate
+passes of the same kernel (and ``candidate_rows`` for the candidates observation). So from
+the same part, start orientation and actions the observations, rewards, flags and infos
+equal the single env's.
 
 ## Random parts: a pool
 
@@ -138,8 +140,8 @@ class PushOrientVectorEnv(ArrayVectorEnv):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
     option_keys = ("orientation", "part", "com")
     # measured (benchmarks/bench_vector.py, 1024 envs, 2 cores): the whole step's pass costs
-    # ~0.14 us an env, less than handing a block to a thread (~80 us on this machine), so two
-    # threads are slower than one (0.49x CartPoleVectorEnv against 0.61x)
+    # ~140 us, so splitting it saves less than one hand-over of a block to a thread (~80 us on
+    # this machine): two threads are slower than one (0.49x CartPoleVectorEnv against 0.68x)
     threads_by_default = False
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 20, autoreset_mode: Any = "next_step",
@@ -191,9 +193,10 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         self._blank = np.zeros((n, 2 * ref.n_bins), dtype=np.float32)  # each env's potential, a zero mask
         self._blank_stale = True  # a fixed part's blank rows are written once, unless options change parts
         self._fused = self.autoreset_mode == AutoresetMode.NEXT_STEP and self._obs_type != "candidates"
-        # the kernel's unused outputs, and its arguments where nothing is pushed
-        self._none = {"f": np.zeros(0), "f2": np.zeros((0, 0)), "i": np.zeros(0, np.int64),
-                      "b": np.zeros(0, dtype=bool), "obs": np.zeros((0, 0), dtype=np.float32),
+        # step_kernel's outputs where a section is off (empty, never written), and its arguments
+        # where nothing is pushed
+        self._none = {"float": np.zeros(0), "float_rows": np.zeros((0, 0)), "int": np.zeros(0, np.int64),
+                      "bool": np.zeros(0, dtype=bool), "obs": np.zeros((0, 0), dtype=np.float32),
                       "no_push": np.zeros(n, dtype=bool), "alpha": np.zeros(n)}
 
     # ------------------------------------------------------------------ parts
@@ -315,11 +318,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
 
     def _reset_envs(self, idx: np.ndarray, options: dict[str, list]) -> None:
         self._draw_starts(idx, options)
-        self._full[idx] = True
-        self._bel[idx] = False
-        self._alpha[idx] = 0.0
-        self._pushes[idx] = 0
-        self._term[idx] = False
+        self._run(self._none["no_push"], self._none["alpha"], again=idx)  # the kernel's start of an episode
 
     def step(self, actions: Any):
         """``ArrayVectorEnv.step``; in ``"next_step"`` mode with the belief observation, the same
@@ -342,21 +341,23 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         """``step_kernel`` over every env (in ``num_threads`` blocks) with the sections the
         arguments ask for; returns the info dict when ``infos``."""
         t, n, none = self._tables, self.num_envs, self._none
+        f, i, b = none["float"], none["int"], none["bool"]
         out = ((np.empty(n), np.empty((n, t.width)), np.empty(n), np.empty(n, np.int64), np.empty(n, dtype=bool),
                 np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n), np.empty(n, dtype=bool)) if infos
-               else (none["f"], none["f2"], none["f"], none["i"], none["b"], none["i"], none["i"], none["f"], none["b"]))
-        self.run_blocks(step_kernel, push, alpha, none["i"] if again is None else again, self._elapsed,
+               else (f, none["float_rows"], f, i, b, i, i, f, b))
+        self.run_blocks(step_kernel, push, alpha, i if again is None else np.asarray(again, dtype=np.int64),
+                        self._elapsed,
                         -1 if self.max_episode_steps is None else self.max_episode_steps, self._rows, self._theta,
                         self._alpha, self._full, self._bel, self._pushes, self._term, t.uf, t.Ms, t.cs, t.stable, t.us,
                         t.ns, t.svs, t.periods, t.separated, t.optimal, t.goldberg, flags is not None,
-                        *(flags or (none["f"], none["b"], none["b"])), self._autoreset,
+                        *(flags or (f, b, b)), self._autoreset,
                         none["obs"] if obs is None else obs, infos, *out)
         if not infos:
             return None
         info = dict(zip(_INFO_KEYS, out[:-1]))
-        every = np.ones(n, dtype=bool)
-        for key in _INFO_KEYS:
-            info[f"_{key}"] = out[-1] if key == "alpha" else every
+        masks = np.ones((len(_INFO_KEYS), n), dtype=bool)  # a row each, as SyncVectorEnv gives them
+        for k, key in enumerate(_INFO_KEYS):
+            info[f"_{key}"] = out[-1] if key == "alpha" else masks[k]
         return info
 
     def _push_angles(self, actions: np.ndarray) -> np.ndarray:

@@ -118,9 +118,11 @@ def step_kernel(lo, hi, push, alpha, again_idx, elapsed, max_steps, rows, theta,
     5. ``infos``: ``info["belief"]`` (``Belief.orientation_list`` sorted, NaN-padded; all NaN
        for the whole circle) and the per-part and per-push infos.
 
-    One function, no helper taking arrays: numba counts references at each call of a compiled
-    helper with array arguments, and with helpers for the push and the rows this pass cost
-    twice as much. Env ``e`` writes only its own rows: blocks of envs may run on threads."""
+    One function for all sections, each env's rows read in place (no per-env helper over
+    views of whole rows; only the scalar search ``_bisect_right`` and the rarely taken
+    ``_oriented`` and ``_insertion_sort``): written as separate kernels with such helpers,
+    the same work cost twice as much. Env ``e`` writes only its own rows: blocks of envs may
+    run on threads."""
     new = np.zeros(bel.shape[1], dtype=np.bool_)
     tmp = np.empty(bel.shape[1])
     width = belief.shape[1]
