@@ -50,8 +50,8 @@ the world's clearance grid, see ``_disconnected``) is refused at once.
 What depends only on the world, the footprint and the goal is computed once and kept on
 the world (``World.cached``): the planner geometry, the grid components, the coarse edges
 and the coarse fields (``baselines.nhp_lattice.coarse_cost_to_go``); the search's
-per-cell arrays are reused between plans. A plan reads these caches and gives the same
-answer as one that built everything afresh (tests).
+per-cell and node arrays are reused between plans. A plan reads these caches and gives
+the same answer as one that built everything afresh (tests).
 
 The lattice (cells, successors, collision look-ups, estimates) is ``baselines.nhp_lattice``;
 this module drives the compiled loop and turns its node arrays into a plan.
@@ -130,21 +130,15 @@ def plan(world, start, goal, footprint=None, xy_res=0.1, theta_res=math.radians(
     t1 = time.perf_counter()
     lattice.build_field(geo, start)
     t2 = time.perf_counter()
-    found, nodes, budget, exact_checks = _search(lattice, geo.checker, start, Budget(max_expansions, time_limit, t0))
+    path, generated, budget, exact_checks = _search(lattice, geo.checker, start,
+                                                    Budget(max_expansions, time_limit, t0))
     # the search loop's own time, apart from the set-up (tables, connectivity test, field)
-    info = {"exact_checks": exact_checks, "generated": len(nodes[0]), "field_s": t2 - t1, "search_s": time.perf_counter() - t2}
-    if found < 0:
+    info = {"exact_checks": exact_checks, "generated": generated, "field_s": t2 - t1, "search_s": time.perf_counter() - t2}
+    if path is None:
         reason = budget.reason or "open list exhausted: the goal is unreachable at this resolution"
         return result(False, [], np.zeros((0, 3)), budget.expansions, reason, **info)
-    X, Y, TH, PAR, ACT = nodes
-    actions, poses = [], []
-    n = found
-    while n >= 0:
-        poses.append((float(X[n]), float(Y[n]), float(TH[n])))
-        if PAR[n] >= 0:
-            actions.append(int(ACT[n]))
-        n = int(PAR[n])
-    return result(True, actions[::-1], poses[::-1], budget.expansions, **info)
+    actions, poses = path
+    return result(True, actions, poses, budget.expansions, **info)
 
 
 def _geometry(world, footprint):
@@ -184,6 +178,15 @@ def _disconnected(geo, start, goal) -> bool:
 #: Spare (closed, best) arrays of the search, by cell count: allocating and filling them
 #: afresh costs about a millisecond on the default grid, more than a short search.
 _SPARE: dict[int, list] = {}
+#: Spare node and heap arrays of the search: one set, the largest of at most ``_KEEP_NODES``
+#: nodes a search used. Freed after each plan, malloc may hand their pages back to the
+#: system (it did after a coarse field's Dijkstra: the first plan to a goal then faulted
+#: 1100-1260 pages in again on the benchmark's hardest corridors, the re-plan none, hence
+#: its slower expansions). Larger sets (uniform-cost searches) are not kept.
+_SPARE_NODES: list = []
+_KEEP_NODES = 1 << 17
+# the node arrays' types: X, Y, TH, G, HK (float), PAR, HN (int32), ACT, LAZY (int8), KEY, HS (int64)
+_NODE_TYPES = (float,) * 5 + (np.int32,) * 2 + (np.int8,) * 2 + (np.int64,) * 2
 
 
 def _grow(arrays, cap):
@@ -193,20 +196,22 @@ def _grow(arrays, cap):
         new = np.empty(cap, arr.dtype)
         new[:len(arr)] = arr
         out.append(new)
-    return out
+    return tuple(out)
 
 
 def _search(lat: Lattice, checker, start, budget: Budget):
-    """Best-first search over ``lat`` from ``start``: (goal node or -1, node arrays, budget, exact checks).
+    """Best-first search over ``lat`` from ``start``: (path or None, nodes generated, budget, exact checks).
 
-    The compiled loop (``nhp_search.search_chunk``) runs until it needs Python: for more
-    room in its arrays (doubled) or for a look at the clock.
+    The path is ``(actions, poses)``, start to goal. The compiled loop
+    (``nhp_search.search_chunk``) runs until it needs Python: for more room in its arrays
+    (doubled) or for a look at the clock.
     """
-    cap = 1 << 14
-    X, Y, TH, G, HK = (np.empty(cap) for _ in range(5))
-    PAR, HN = np.empty(cap, np.int32), np.empty(cap, np.int32)
-    ACT, LAZY = np.empty(cap, np.int8), np.empty(cap, np.int8)
-    KEY, HS = np.empty(cap, np.int64), np.empty(cap, np.int64)
+    try:
+        arrays = _SPARE_NODES.pop()
+    except IndexError:
+        arrays = tuple(np.empty(1 << 14, t) for t in _NODE_TYPES)
+    keep, cap = arrays, len(arrays[0])
+    X, Y, TH, G, HK, PAR, HN, ACT, LAZY, KEY, HS = arrays
     spare = _SPARE.setdefault(lat.n_cells, [])
     try:
         closed, best = spare.pop()  # atomic: a thread never gets another's arrays
@@ -231,7 +236,10 @@ def _search(lat: Lattice, checker, start, budget: Budget):
         budget.expansions = int(cnt[nhs.C_EXPANSIONS])
         if status == nhs.NEED_SPACE:
             cap *= 2
-            X, Y, TH, G, HK, PAR, HN, ACT, LAZY, KEY, HS = _grow((X, Y, TH, G, HK, PAR, HN, ACT, LAZY, KEY, HS), cap)
+            arrays = _grow(arrays, cap)
+            X, Y, TH, G, HK, PAR, HN, ACT, LAZY, KEY, HS = arrays
+            if cap <= _KEEP_NODES:
+                keep = arrays
         elif status == nhs.NEED_CLOCK:
             if budget.time_limit is not None and time.perf_counter() - budget.t0 > budget.time_limit:
                 budget.reason = f"time_limit={budget.time_limit} s reached"
@@ -245,8 +253,19 @@ def _search(lat: Lattice, checker, start, budget: Budget):
     closed[KEY[:n]], best[KEY[:n]] = 0, math.inf
     if len(spare) < 2:
         spare.append((closed, best))
-    found = int(cnt[nhs.C_FOUND]) if status == nhs.DONE_FOUND else -1
-    return found, (X[:n], Y[:n], TH[:n], PAR[:n], ACT[:n]), budget, int(cnt[nhs.C_CHECKS])
+    path = None
+    if status == nhs.DONE_FOUND:
+        actions, poses = [], []
+        m = int(cnt[nhs.C_FOUND])
+        while m >= 0:
+            poses.append((float(X[m]), float(Y[m]), float(TH[m])))
+            if PAR[m] >= 0:
+                actions.append(int(ACT[m]))
+            m = int(PAR[m])
+        path = actions[::-1], poses[::-1]
+    if not _SPARE_NODES:
+        _SPARE_NODES.append(keep)
+    return path, n, budget, int(cnt[nhs.C_CHECKS])
 
 
 # ----------------------------------------------------------------------------- policy

@@ -25,8 +25,8 @@ directions need no turns, along its neighbours' at ``1 + COARSE_DRIFT_COST`` tim
 duration; a turn step costs its angle over the turn rate and a mode change
 ``switch_penalty``, as a real switch does (driving forwards then backwards costs one too).
 Its cost to go is an exact Dijkstra from the goal nodes, compiled (``coarse_cost_to_go_kernel``;
-a translation edge is usable where the inscribed disk, optimistically, fits at its ends and
-at seven points between).
+a translation edge is usable where the inscribed disk, optimistically (``_FLOOR_SLACK`` of a
+coarse cell less), fits at its ends and at seven points between).
 
 >>> from baselines.planning import geometry
 >>> from envs.worlds import make_world
@@ -71,6 +71,9 @@ FAR = ks.FAR
 FIELD_CACHE = 8
 # Lattice nodes this many COARSE_RES beyond the goal tolerance count as goal nodes.
 _GOAL_SLACK = 0.75
+# A lattice node is usable where the footprint's inscribed disk, shrunk by this many
+# COARSE_RES, fits at its nearest clearance node (see _coarse_edges).
+_FLOOR_SLACK = 0.4
 _HEURISTIC_CODES = {"none": 0, "euclidean": 1, "potential": 2}
 # read-only like the cached fields, so that the compiled search has one signature
 _NO_FIELD = np.full((3, 1, 2, 2), FAR)
@@ -171,9 +174,13 @@ def clear_field_cache(world) -> None:
 
 def _coarse_edges(geo, ncx, ncy, OFF, NOFF):
     grid = geo.clearance
-    # Optimistic: the nearest clearance node must beat the inscribed radius less half a
-    # coarse cell, so narrow passages stay open.
-    floor = max(0.0, geo.footprint.inscribed_radius - COARSE_RES / 2)
+    # Optimistic, so that narrow passages stay open: the nearest clearance node must beat
+    # the inscribed radius less 0.4 of a coarse cell (0.1 m). Half a cell, which keeps open
+    # even a passage just as wide as the disk midway between lattice nodes, let the coarse
+    # paths cut every corner by 0.125 m: on the benchmark's 40 S-corridors 0.4 takes the
+    # potential search from 420k to 358k expansions (the slowest from 23k to 19k) at the
+    # same costs, and changes nothing on the named worlds.
+    floor = max(0.0, geo.footprint.inscribed_radius - _FLOOR_SLACK * COARSE_RES)
     return coarse_edges_kernel(grid.values, grid.x0, grid.y0, grid.res, floor,
                                   np.array(geo.world.bounds, dtype=float), ncx, ncy, COARSE_RES, OFF, NOFF)
 
