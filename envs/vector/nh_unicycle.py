@@ -39,13 +39,21 @@ _PRECOMPUTE_ENVS = 128
 
 
 @njit
+def _at_goal(x, y, th, goal, i, tol):
+    """``NHUnicycleEnv._at_goal`` for env ``i`` at ``(x, y, th)``; ``tol``: the env's ``_tol``."""
+    dx, dy = goal[i, 0] - x, goal[i, 1] - y
+    if dx * dx + dy * dy > tol[2]:
+        return False
+    return tol[1] < 0.0 or abs(_wrap_pi(goal[i, 2] - th)) <= tol[1]
+
+
+@njit
 def _start_state(idx, field, fn, fpar, pose, goal, tol, phi, success):
     """The potential at each new start and whether it already lies within the goal's tolerance
-    (``NHUnicycleEnv.reset``'s arithmetic; ``tol``: the env's ``_tol``, heading -1: any)."""
+    (``NHUnicycleEnv.reset``'s arithmetic)."""
     for i in idx:
         phi[i] = field_at_kernel(field[i, :fn[i, 0], :fn[i, 1]], fpar[i], pose[i, 0], pose[i, 1])
-        dx, dy = goal[i, 0] - pose[i, 0], goal[i, 1] - pose[i, 1]
-        success[i] = not (dx * dx + dy * dy > tol[2]) and (tol[1] < 0.0 or abs(_wrap_pi(goal[i, 2] - pose[i, 2])) <= tol[1])
+        success[i] = _at_goal(pose[i, 0], pose[i, 1], pose[i, 2], goal, i, tol)
 
 
 @njit
@@ -102,10 +110,7 @@ def _step_kernel(lo, hi, reward, done, act, mask, continuous, controls, speed, t
             if f < np.inf and phi[i] < np.inf:
                 terms[i, 0] = weights[0] * (phi[i] - f)
             phi[i] = f
-        dx, dy = goal[i, 0] - x, goal[i, 1] - y
-        ok = free and not dx * dx + dy * dy > tol[2]
-        if ok and tol[1] >= 0.0:
-            ok = abs(_wrap_pi(goal[i, 2] - th)) <= tol[1]
+        ok = free and _at_goal(x, y, th, goal, i, tol)
         success[i] = ok
         if ok:
             terms[i, 2] = weights[2]
@@ -229,8 +234,7 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         self._dict_obs = e.obs_type == "dict"
         self._controls = np.array([action_velocities(a, e.speed, e.turn_rate) for a in range(4)])
         self._weights = np.array([e.progress_reward, e.step_cost, e.goal_bonus, e.collision_penalty])
-        # (position, heading or -1, position ** 2 as Python computes it: libm's pow, which numba's
-        # x ** 2 (x * x) differs from in the last bit for some x)
+        # (position, heading or -1, position ** 2 by Python's pow: numba's x * x differs in the last bit)
         self._tol = np.array([e.goal_tolerance[0], -1.0 if e.goal_tolerance[1] is None else e.goal_tolerance[1],
                               e.goal_tolerance[0] ** 2])
         checker = collision_checker(e.world, e.footprint)
