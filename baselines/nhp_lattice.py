@@ -50,7 +50,7 @@ from envs.kinematics import Action, action_velocities
 from . import nhp_search as ks
 
 __all__ = ["COARSE_RES", "COARSE_HEADINGS", "COARSE_DRIFT", "COARSE_DRIFT_COST", "COARSE_REACH", "COARSE_STOP",
-           "FAR", "FIELD_CACHE", "Lattice", "clear_field_cache", "euclid_estimate", "coarse_cost_to_go", "coarse_edges_kernel", "coarse_cost_to_go_kernel"]
+           "COARSE_AIM", "FAR", "FIELD_CACHE", "Lattice", "clear_field_cache", "euclid_estimate", "coarse_cost_to_go", "coarse_edges_kernel", "coarse_cost_to_go_kernel"]
 
 #: Node spacing (m) of the coarse lattice behind the potential heuristic.
 COARSE_RES = 0.25
@@ -65,6 +65,9 @@ COARSE_REACH = 2
 #: The coarse Dijkstra stops at ``a * c + b`` seconds, ``c`` the first cost it settles at the
 #: start's node: states beyond cost more than any plan a weighted search would look at.
 COARSE_STOP = (1.25, 2.0)
+#: With a start, the coarse Dijkstra is an A* adding this much (< 1) of the straight-line time from it
+#: (on the benchmark's "random" query it then settles 10.6k nodes instead of 39.5k: 2.4 ms -> 1.0 ms).
+COARSE_AIM = 0.9
 #: The estimate of unreached coarse states: explored last, never pruned.
 FAR = ks.FAR
 #: Coarse fields kept per world (most recently used; about 0.6 MB each on a 10 m x 10 m world).
@@ -118,7 +121,8 @@ def coarse_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp, start=No
     At node ``(xmin + ix COARSE_RES, ymin + iy COARSE_RES)``, heading
     ``2 pi k / COARSE_HEADINGS``; ``mode`` 0 / 1 / 2: the last action drove forwards / drove
     backwards / turned (any mode for the first action: take the cheapest). With ``start``,
-    only states up to ``COARSE_STOP`` of the start's cost are computed (the rest: inf).
+    only states whose cost plus ``COARSE_AIM`` times the straight-line time from the start
+    stays within ``COARSE_STOP`` of the start's cost are computed (the rest: inf).
 
     The answer depends on the goal and start only through the goal nodes and the start's
     plane cell, so it is kept on the world under those (with the footprint's inscribed
@@ -145,19 +149,20 @@ def coarse_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp, start=No
         kk = np.flatnonzero(np.abs(wrap_pi(TWO_PI * np.arange(K) / K - goal[2])) <= tol_th + math.pi / K)
     plane = np.flatnonzero(near.ravel())
     goals = np.concatenate([(m * K + k) * ncx * ncy + plane for m in range(3) for k in kk]).astype(np.int64)
-    if start is None:
-        start_plane = -1
-    else:
-        start_plane = min(max(int(round((start[1] - ymin) / rc)), 0), ncy - 1) * ncx + \
-            min(max(int(round((start[0] - xmin) / rc)), 0), ncx - 1)
+    aim, H, start_plane = 0.0, np.zeros(ncx * ncy), -1
+    if start is not None:
+        sx = min(max(int(round((start[0] - xmin) / rc)), 0), ncx - 1)
+        sy = min(max(int(round((start[1] - ymin) / rc)), 0), ncy - 1)
+        aim, start_plane = COARSE_AIM, sy * ncx + sx
+        H = (aim * rc / speed) * np.hypot(*np.meshgrid(np.arange(ncx) - sx, np.arange(ncy) - sy)).ravel()
     turn_cost, sp = (TWO_PI / K) / turn_rate, max(sp, 0.0)
     key = (geo.footprint.inscribed_radius, rc, OFF.tobytes(), WOFF.tobytes(), goals.tobytes(), start_plane, turn_cost,
-           sp, COARSE_STOP)
+           sp, COARSE_STOP, aim)
     fields = geo.world.cached(("nhp_coarse_fields",), collections.OrderedDict)
     D = fields.get(key)
     if D is None:
         D = coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, goals, start_plane,
-                                     np.array(COARSE_STOP, dtype=float))
+                                     np.array(COARSE_STOP + (aim,), dtype=float), H)
         D.flags.writeable = False
         fields[key] = D
         while len(fields) > FIELD_CACHE:
@@ -325,37 +330,44 @@ def coarse_edges_kernel(grid, gx0, gy0, res, floor, bounds, ncx, ncy, rc, OFF, N
 
 
 @njit
-def coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, goal_nodes, start_plane, reach):
+def coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, goal_nodes, start_plane, reach, H):
     """Dijkstra backwards from ``goal_nodes`` on the coarse lattice; returns ``D[mode, k, iy, ix]``.
 
     Modes 0 / 1 / 2: the last action drove forwards / backwards / turned. Heading ``k``
     drives along the offsets ``OFF[k, :NOFF[k]]`` (cells) for ``WOFF[k, j]`` seconds
     (backwards in mode 1) where ``EV`` allows (see :func:`coarse_edges_kernel`), turns to
     ``k +- 1`` for ``turn_cost``; changing mode costs ``sp``. ``goal_nodes``: flat indices
-    ``((mode * K + k) * ncy + iy) * ncx + ix``. Once a node of the plane cell
-    ``start_plane`` is settled at cost ``c``, the run stops beyond ``reach(c) = reach[0] * c
-    + reach[1]``: a search from there asks for no node that costs more (those stay inf).
+    ``((mode * K + k) * ncy + iy) * ncx + ix``. Nodes are settled by cost plus ``H[iy * ncx
+    + ix]``, ``reach[2]`` (< 1) times the straight-line time from the plane cell
+    ``start_plane`` (an A*: along a translation that time changes by at most its duration).
+    Once a node of ``start_plane`` is settled at cost ``c``, the run stops at keys beyond
+    ``reach(c) = reach[0] * c + reach[1]``: a search from there asks for no state that costs
+    more from the start (those stay inf).
 
-    The queue is Dial's: a ring of buckets as wide as the lightest positive edge, so a
-    node's entry never lands in the bucket being emptied (Dijkstra's order without a heap);
-    an entry whose node got cheaper since is skipped, which keeps it exact with zero-cost
+    The queue is Dial's: a ring of buckets as wide as the key's least growth along an edge,
+    so a node's entry never lands in the bucket being emptied (exact, without a heap); an
+    entry whose node got cheaper since is skipped, which keeps it exact with zero-cost
     switches too. Entries hold (mode * K + heading, plane cell) apart and the ring's length
-    is a power of two, so the loop divides nothing; a translation's source cell is the flat
-    offset away, since ``EV`` is false wherever that offset wraps a row.
+    is a power of two, so the loop divides nothing (one loop over a node's edges, mode
+    changes first: some 5% off this kernel on the benchmark's corridors); a translation's source
+    cell is the flat offset away, since ``EV`` is false wherever that offset wraps a row.
     """
     K, M = OFF.shape[0], OFF.shape[1]
     plane = ncx * ncy
     n = 3 * K * plane
     dist = np.full(n, np.inf)
-    w_min, w_max = turn_cost, max(turn_cost, sp)
+    w_min, w_max, aim = turn_cost, max(turn_cost, sp), reach[2]
     for k in range(K):
         for j in range(NOFF[k]):
-            w_min, w_max = min(w_min, WOFF[k, j]), max(w_max, WOFF[k, j])
+            w_min, w_max = min(w_min, (1.0 - aim) * WOFF[k, j]), max(w_max, (1.0 + aim) * WOFF[k, j])
     if sp > 0.0:
         w_min = min(w_min, sp)
+    h_lo, h_hi = np.inf, 0.0
+    for g in goal_nodes:
+        h_lo, h_hi = min(h_lo, H[g % plane]), max(h_hi, H[g % plane])
     inv_w = 1.0 / w_min
     nb = 1
-    while nb < int(w_max / w_min) + 2:
+    while nb < int(max(w_max, h_hi - h_lo) / w_min) + 2:  # the goals' keys differ by up to h_hi - h_lo
         nb *= 2
     mask = nb - 1
     DQ = np.empty((K, M), np.int64)
@@ -364,19 +376,19 @@ def coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, g
             DQ[k, j] = OFF[k, j, 1] * ncx + OFF[k, j, 0]
     head = np.full(nb, -1, np.int64)
     cap = 6 * n + len(goal_nodes)
-    nxt = np.empty(cap, np.int64)
-    emk = np.empty(cap, np.int32)
-    ep = np.empty(cap, np.int32)
-    val = np.empty(cap)
+    nxt, val = np.empty(cap, np.int64), np.empty(cap)
+    emk, ep = np.empty(cap, np.int32), np.empty(cap, np.int32)
     free_top, used, live = -1, 0, 0
     for g in goal_nodes:
-        if ok[g % plane] and dist[g] > 0.0:
+        p = g % plane
+        if ok[p] and dist[g] > 0.0:
             dist[g] = 0.0
-            emk[used], ep[used], val[used], nxt[used] = g // plane, g % plane, 0.0, head[0]
-            head[0] = used
+            b = int(H[p] * inv_w) & mask
+            emk[used], ep[used], val[used], nxt[used] = g // plane, p, 0.0, head[b]
+            head[b] = used
             used += 1
             live += 1
-    cur = 0
+    cur = int(h_lo * inv_w) & mask if live > 0 else 0
     stop = np.inf
     while live > 0:
         e = head[cur]
@@ -390,35 +402,32 @@ def coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, g
         live -= 1
         if d > dist[mk * plane + p]:
             continue
-        if d > stop:
+        if d + H[p] > stop:
             break
         m = 0 if mk < K else (1 if mk < 2 * K else 2)
         k = mk - m * K
         if p == start_plane and stop == np.inf:
             stop = reach[0] * d + reach[1]
-        for r in range(M + 4):
-            if r < M:  # translations into p: from p - o forwards (mode 0), from p + o backwards (mode 1)
-                if m == 2 or r >= NOFF[k]:
-                    continue
+        for r in range(NOFF[k] + 2 if m < 2 else 4):
+            q, mk2 = p, mk
+            if r < 2:  # mode changes
+                m2 = m + 1 + r
+                mk2, nd = (m2 - 3 if m2 >= 3 else m2) * K + k, d + sp
+            elif m == 2:  # turns
+                k2 = k + 1 if r == 2 else k - 1
+                mk2, nd = 2 * K + (0 if k2 == K else (K - 1 if k2 < 0 else k2)), d + turn_cost
+            else:  # translations into p: from p - o forwards (mode 0), from p + o backwards (mode 1)
+                j = r - 2
                 if m == 0:
-                    q = p - DQ[k, r]
-                    if q < 0 or q >= plane or not EV[k, r, q]:
+                    q = p - DQ[k, j]
+                    if q < 0 or q >= plane or not EV[k, j, q]:
                         continue
-                else:
-                    if not EV[k, r, p]:
-                        continue
-                    q = p + DQ[k, r]
-                v = mk * plane + q
-                nd = d + WOFF[k, r]
-            elif r < M + 2:  # turns
-                if m != 2:
+                elif not EV[k, j, p]:
                     continue
-                v = (2 * K + (k + (1 if r == M else K - 1)) % K) * plane + p
-                nd = d + turn_cost
-            else:  # mode changes
-                m2 = (m + 1 + r - M - 2) % 3
-                v = (m2 * K + k) * plane + p
-                nd = d + sp
+                else:
+                    q = p + DQ[k, j]
+                nd = d + WOFF[k, j]
+            v = mk2 * plane + q
             if nd < dist[v]:
                 dist[v] = nd
                 if free_top >= 0:
@@ -429,12 +438,13 @@ def coarse_cost_to_go_kernel(ok, EV, ncx, ncy, OFF, NOFF, WOFF, turn_cost, sp, g
                     used += 1
                 else:
                     continue
-                b = int(nd * inv_w) & mask
-                emk[e], ep[e], val[e], nxt[e] = v // plane, v % plane, nd, head[b]
+                b = int((nd + H[q]) * inv_w) & mask
+                emk[e], ep[e], val[e], nxt[e] = mk2, q, nd, head[b]
                 head[b] = e
                 live += 1
-    if stop < np.inf:
-        for v in range(n):
-            if dist[v] > stop:
-                dist[v] = np.inf
+    D = dist.reshape(3 * K, plane)
+    for mk in range(3 * K if stop < np.inf else 0):
+        for p in range(plane):
+            if D[mk, p] + H[p] > stop:
+                D[mk, p] = np.inf
     return dist.reshape(3, K, ncy, ncx)
