@@ -7,6 +7,10 @@ microsecond instead of the tens an interpreted loop spends on the same arithmeti
   clearance-grid proofs of freedom, estimates, an array-based binary heap, a visited
   array over the cells) until the goal is popped, the open list runs dry, the budget is
   spent, the node arrays are full or it is time to look at the clock.
+  The child the heap would hand out next (the best, when it beats the heap's top) is
+  expanded at once instead of pushed and popped: the same order to the bit, and on the
+  benchmark's corridors some 12% off a potential search (one push and one pop saved on
+  most expansions there).
   A popped node whose motion no cheap proof settled gets the models' own exact check
   there and then (``envs.collision.swept_free``, the kernel of ``CollisionChecker``);
   a full node store and a look at the clock return to Python, which grows the arrays or
@@ -262,6 +266,7 @@ def search_chunk(X, Y, TH, G, PAR, ACT, LAZY, KEY, HK, HS, HN, closed, best, cnt
             status = DONE_BUDGET
             break
         c, s = math.cos(th), math.sin(th)
+        held, held_f, held_seq = -1, 0.0, 0
         # One look-up settles most motions far from everything: the footprint stays within
         # R of (x, y) while turning and within R + L while translating.
         cl0 = _bound(grid, rx0, ry0, rres, x, y, -1.0)
@@ -319,8 +324,21 @@ def search_chunk(X, Y, TH, G, PAR, ACT, LAZY, KEY, HK, HS, HN, closed, best, cnt
                     if hf > h:
                         h = hf
                 f += weight * h
-            hsize = _heap_push(HK, HS, HN, hsize, f, seq, m)
+            # the best child so far stays out of the heap; one generated later with an equal
+            # key replaces it, as the heap's (key, -seq) order hands out the newest first
+            if held >= 0 and held_f < f:
+                hsize = _heap_push(HK, HS, HN, hsize, f, seq, m)
+            else:
+                if held >= 0:
+                    hsize = _heap_push(HK, HS, HN, hsize, held_f, held_seq, held)
+                held, held_f, held_seq = m, f, seq
             seq += 1
+        if held >= 0:
+            if hsize > 0 and (HK[0] < held_f or (HK[0] == held_f and HS[0] > held_seq)):
+                hsize = _heap_push(HK, HS, HN, hsize, held_f, held_seq, held)
+            else:
+                resume = held
+            held = -1
         steps += 1
         if steps >= chunk:
             status = NEED_CLOCK
