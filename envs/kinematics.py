@@ -24,7 +24,7 @@ from .angles import wrap_pi, wrap_pi_float
 from .jit import njit
 
 __all__ = ["Action", "ACTIONS", "INVERSE", "REVISIT_CELL", "action_masks_after", "pose_cell", "unicycle_masks", "action_velocities", "integrate", "integrate_pose",
-           "arc_poses"]
+           "arc_poses", "arc_end"]
 
 
 class Action(IntEnum):
@@ -163,3 +163,13 @@ def arc_poses(p0, v, omega, dt, n):
             out[k, i, 1] = p0[k, 1] + chord * math.sin(th + h)
             out[k, i, 2] = th + a
     return out
+
+
+@njit
+def arc_end(x, y, th, v, omega, dt):
+    """``arc_poses(p0, v, omega, dt, 1)[0, 1]`` of the pose ``(x, y, th)`` as three floats, the same
+    arithmetic (``t = dt * 1 / 1 = dt``) without the arrays (the vector env's step, per env)."""
+    a = omega * dt
+    h = a / 2
+    chord = v * dt * (math.sin(h) / h if abs(h) > 1e-9 else 1.0 - h * h / 6)
+    return x + chord * math.cos(th + h), y + chord * math.sin(th + h), th + a

@@ -230,7 +230,9 @@ def lidar_cell_tables(world: World, max_range: float) -> tuple[np.ndarray, np.nd
         offsets, entries, lbs = _build_cells(e[:, 0, 0].copy(), e[:, 0, 1].copy(), e[:, 1, 0] - e[:, 0, 0],
                                              e[:, 1, 1] - e[:, 0, 1], 4, x0, y0, CELL_SIZE, nx, ny,
                                              CELL_SECTORS, float(max_range))
-        return ok, np.array([x0, y0, CELL_SIZE, CELL_SECTORS, nx, ny]), offsets, entries, lbs
+        # 32-bit (lbs a float32 ulp below: still lower bounds, the same early stops): half the memory
+        return ok, np.array([x0, y0, CELL_SIZE, CELL_SECTORS, nx, ny]), offsets.astype(np.int32), \
+            entries.astype(np.int32), np.nextafter(lbs.astype(np.float32), np.float32(-np.inf))
 
     return world.cached(("lidar_cells", float(max_range)), build)
 
@@ -342,8 +344,10 @@ def _edge_distance2(x, y, ax, ay, ex, ey):
 
 
 @njit
-def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets, entries, lbs):
-    """:func:`lidar_kernel`'s ranges, to the bit, from the cell tables of :func:`lidar_cell_tables`.
+def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets, entries, lbs, out=None, hits=None):
+    """:func:`lidar_kernel`'s ranges, to the bit, from the cell tables of :func:`lidar_cell_tables`;
+    written into ``out`` (K,), with the scratch ``hits`` (4, 8), where given (the vector env's step
+    passes its block's: with the other per-env allocations they were ~7 % of its kernel at 1024 envs).
 
     Each ray tests only its cell and sector's edges, nearest first, with ``lidar_kernel``'s
     arithmetic. Its answer is the smallest hit, except among hits within a rounding margin
@@ -352,10 +356,15 @@ def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets
     the point, then edge index) through its multiplied-out comparison. Where a hit lies
     near ``max_range`` or just outside the margin, or the point's cell is not clear of
     obstacles (the culling of back faces could differ), ``lidar_kernel`` itself answers."""
+    if out is None:
+        out = np.empty(rays.shape[1])
+    if hits is None:  # the hits near the smallest (t, edge); those replayed (edge, sort key)
+        hits = np.empty((4, 8))
     nx, ny = int(cpar[4]), int(cpar[5])
     fx, fy = (x - cpar[0]) / cpar[2], (y - cpar[1]) / cpar[2]
     if not (fx >= 0.0 and fy >= 0.0 and fx < nx and fy < ny) or not ok[int(fy), int(fx)]:
-        return lidar_kernel(x, y, th, seg, rays, max_range, starts)
+        out[:] = lidar_kernel(x, y, th, seg, rays, max_range, starts)
+        return out
     S = int(cpar[3])
     base = (int(fy) * nx + int(fx)) * S
     base_end = base + S
@@ -364,8 +373,6 @@ def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets
     K = cphi.shape[0]
     n_walls = starts[1]
     eps = 1e-9 * (1.0 + max_range)
-    out = np.empty(K)
-    hits = np.empty((4, 8))  # the hits near the smallest (t, edge); those replayed (edge, sort key)
     ht, hj, gj, gd = hits[0], hits[1], hits[2], hits[3]
     c, s = math.cos(th), math.sin(th)
     # ray k's sector: floor(th / w + k S / K) mod S, with one modulo a pose (the sectors'
@@ -402,7 +409,8 @@ def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets
             t = tj / denom
             if t <= best + 2.0 * eps:
                 if nh == ht.shape[0]:
-                    return lidar_kernel(x, y, th, seg, rays, max_range, starts)
+                    out[:] = lidar_kernel(x, y, th, seg, rays, max_range, starts)
+                    return out
                 ht[nh], hj[nh] = t, j
                 nh += 1
                 best = min(best, t)
@@ -410,7 +418,8 @@ def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets
             out[k] = max_range
             continue
         if max_range - best <= 2.0 * eps:
-            return lidar_kernel(x, y, th, seg, rays, max_range, starts)
+            out[:] = lidar_kernel(x, y, th, seg, rays, max_range, starts)
+            return out
         if nh == 1:  # the usual case: one hit, nothing to replay
             out[k] = best
             continue
@@ -426,7 +435,8 @@ def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets
                 gj[p], gd[p] = j, d
                 m += 1
             elif ht[i] <= best + 2.0 * eps:
-                return lidar_kernel(x, y, th, seg, rays, max_range, starts)
+                out[:] = lidar_kernel(x, y, th, seg, rays, max_range, starts)
+                return out
         best = max_range
         for i in range(m):
             j = int(gj[i])

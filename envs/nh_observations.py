@@ -63,10 +63,12 @@ def vector_observation_kernel(x, y, th, seg, rays, max_range, starts, gx, gy, gt
 
 
 @njit
-def observation_from_ranges(ranges, x, y, th, gx, gy, gth, max_range, diag):
-    """:func:`vector_observation_kernel` from ranges in metres (the vector env computes them from cell tables)."""
+def observation_from_ranges(ranges, x, y, th, gx, gy, gth, max_range, diag, out=None):
+    """:func:`vector_observation_kernel` from ranges in metres (the vector env computes them from cell tables),
+    written into the float32 row ``out`` (n + 5,) where given (the vector env's observation table)."""
     n = ranges.shape[0]
-    out = np.empty(n + 5, dtype=np.float32)
+    if out is None:
+        out = np.empty(n + 5, dtype=np.float32)
     for k in range(n):
         out[k] = ranges[k] / max_range
     dx, dy = gx - x, gy - y

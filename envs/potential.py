@@ -245,21 +245,31 @@ def _goal_corners(g, xs, ys, free, xmin, ymin, resolution):
 def _corner_minimum(rows, slot, node, w, out, out_rows, ny, nx):
     """out[out_rows[m], :ny, :nx] = min over the free corners k of w[m, k] + rows[slot[node[m, k]]]
     (inf w: blocked), written in place: a field is about 20 kB, and building it apart and
-    copying it into a caller's table cost as much again."""
+    copying it into a caller's table cost as much again. One pass per field, the corners'
+    sums taken in order k = 0..3 in registers (the floats of a running minimum over passes:
+    ``inf + row`` is inf, so a blocked corner, read through a free corner's row, never wins);
+    five passes over the field cost twice as long (``benchmarks.bench_vector``'s resets)."""
     for m in range(node.shape[0]):
         o = out[out_rows[m]]
+        free = -1
+        for k in range(4):  # the goal's cell has four corners
+            if w[m, k] < np.inf:
+                free = k
+        if free < 0:
+            o[:ny, :nx] = np.inf
+            continue
+        w0, w1, w2, w3 = w[m, 0], w[m, 1], w[m, 2], w[m, 3]
+        r0 = rows[slot[node[m, 0 if w0 < np.inf else free]]]
+        r1 = rows[slot[node[m, 1 if w1 < np.inf else free]]]
+        r2 = rows[slot[node[m, 2 if w2 < np.inf else free]]]
+        r3 = rows[slot[node[m, 3 if w3 < np.inf else free]]]
         for iy in range(ny):
             for ix in range(nx):
-                o[iy, ix] = np.inf
-        for k in range(node.shape[1]):
-            if w[m, k] < np.inf:
-                r = rows[slot[node[m, k]]]
-                wk = w[m, k]
-                for iy in range(ny):
-                    for ix in range(nx):
-                        d = wk + r[iy * nx + ix]
-                        if d < o[iy, ix]:
-                            o[iy, ix] = d
+                n = iy * nx + ix
+                d = w0 + r0[n]
+                d = min(d, w1 + r1[n])
+                d = min(d, w2 + r2[n])
+                o[iy, ix] = min(d, w3 + r3[n])
 
 
 @njit

@@ -13,7 +13,7 @@ from envs.collision import CollisionChecker, check_pose
 from envs.footprint import DEFAULT_FOOTPRINT, Footprint
 from envs.grid import clearance
 from envs.jit import HAVE_NUMBA
-from envs.kinematics import ACTIONS, Action, action_velocities, arc_poses, integrate
+from envs.kinematics import ACTIONS, Action, action_velocities, arc_end, arc_poses, integrate
 from envs.lidar import lidar
 from envs.worlds import World, make_world
 
@@ -217,6 +217,15 @@ def test_compiled_checks_equal_numpy_reference(name, fp):
         poses = ref.arc_poses(p, v, om, 0.1, n)
         assert np.array_equal(cc._free(poses, d), ref.free(cc, poses, d))
         np.testing.assert_allclose(arc_poses(p, v, om, 0.1, n), poses, atol=1e-12)
+
+
+def test_arc_end_is_arc_poses_last_pose_bit_for_bit():
+    rng = np.random.default_rng(5)
+    p = np.column_stack([rng.uniform(0, 10, (300, 2)), rng.uniform(-4.0, 4.0, 300)])
+    for v, om in [(2.0, 0.0), (-2.0, 0.0), (0.0, np.pi / 2), (1.3, -1.1), (0.5, 1e-10), (0.0, 0.0)]:
+        end = arc_poses(p, v, om, 0.1, 1)[:, 1]
+        got = np.array([arc_end(x, y, th, v, om, 0.1) for x, y, th in p])
+        assert np.array_equal(got, end), (v, om)
 
 
 @needs_numba

@@ -155,3 +155,12 @@ def test_threads_change_nothing(world):
 
     assert_threads_change_nothing(lambda k: NHUnicycleVectorEnv(num_envs=7, world=world, world_pool=2,
                                                                 max_episode_steps=15, num_threads=k))
+
+
+def test_threads_change_nothing_with_cell_tables_and_overlapped_resets():
+    # from 128 envs the lidar reads cell tables; with several threads the resets of ended envs run
+    # on the last block's thread beside the other blocks (short episodes: resets at most steps)
+    from tests.env_checks import assert_threads_change_nothing
+
+    assert_threads_change_nothing(lambda k: NHUnicycleVectorEnv(num_envs=130, world="maze", max_episode_steps=6,
+                                                                num_threads=k), steps=20)

@@ -9,6 +9,9 @@ of envs, never loops over envs:
   :meth:`ArrayVectorEnv.per_env`), drawing randomness from ``self.np_random``;
 - ``_step_envs(actions, mask)``: advance the envs where ``mask`` is True by their rows of
   ``actions``; returns ``(rewards, terminated)`` arrays of ``num_envs`` (read where ``mask``);
+  in ``"next_step"`` mode the base calls it through ``_step_and_reset(actions, mask, again)``,
+  which then resets the envs the step skipped (``again``, ended at the last step): a subclass
+  may overlap the two, since they touch disjoint envs (``run_blocks(..., before=...)``);
 - ``_observe(idx)``: the batched observation of all envs (``idx`` names the envs whose
   state changed since the last call outside ``_step_envs``, which may refresh its own);
 - ``_infos()``: the info dict of every env, batched as Gymnasium's ``SyncVectorEnv``
@@ -28,13 +31,16 @@ cgroup's quota, as a container or a cluster scheduler sets it), at most ``MAX_TH
 ``THREAD_MIN_ENVS`` envs on: below that a thread's hand-over costs more than the loop; pass
 ``num_threads=1`` where processes share the cores without such limits, e.g. many Ray runners
 on one machine). The answers do not
-depend on the number of threads (tests).
+depend on the number of threads (tests), nor on where the blocks are cut: ``run_blocks`` may
+shrink the block of a thread that first runs other work (``before``), by the time that work
+took the last time, so that the threads end together.
 """
 
 from __future__ import annotations
 
 import math
 import os
+import time
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
@@ -125,6 +131,7 @@ class ArrayVectorEnv(VectorEnv):
             self.num_threads = check_int(num_threads, "num_threads", minimum=1)
         self._executor: ThreadPoolExecutor | None = None
         self._workers = 0
+        self._before_s, self._env_s = 0.0, 0.0  # run_blocks' last `before` time and kernel time per env
         if max_episode_steps is not None:
             max_episode_steps = check_int(max_episode_steps, "max_episode_steps", minimum=1)
         self.max_episode_steps = max_episode_steps
@@ -142,13 +149,19 @@ class ArrayVectorEnv(VectorEnv):
         self._ready = False
 
     # ------------------------------------------------------------------ threads
-    def run_blocks(self, kernel, *args) -> None:
+    def run_blocks(self, kernel, *args, before=None) -> None:
         """``kernel(lo, hi, *args)`` over the envs ``0:num_envs`` in ``num_threads`` contiguous
         blocks, the first on this thread, the others on the pool's (waited for; a kernel's
-        exception is raised here)."""
+        exception is raised here). ``before()``, where given, runs first on the last block's
+        thread (with one thread: before the kernel), and that block is shrunk by the envs the
+        kernel steps in the time ``before`` took last (kernel time per env measured on this
+        thread's block), so that the threads end together; it must touch no env the kernel
+        writes or reads."""
         n = self.num_envs
         k = min(self.num_threads, n)
         if k <= 1:
+            if before is not None:
+                before()
             kernel(0, n, *args)
             return
         if self._executor is None or self._workers != k - 1:  # first use, or num_threads changed
@@ -156,10 +169,23 @@ class ArrayVectorEnv(VectorEnv):
                 self._executor.shutdown()
             self._executor = ThreadPoolExecutor(k - 1, thread_name_prefix=type(self).__name__)
             self._workers = k - 1
-        cut = [n * j // k for j in range(k + 1)]
-        futures = [self._executor.submit(kernel, cut[j], cut[j + 1], *args) for j in range(1, k)]
+        lag = min(self._before_s / self._env_s, n / k) if before is not None and self._env_s > 0.0 else 0.0
+        cut = [min(n, round((n + lag) * j / k)) for j in range(k)] + [n]  # the last block lag envs short
+
+        def last():
+            t = time.perf_counter()
+            before()
+            self._before_s = time.perf_counter() - t
+            kernel(cut[k - 1], cut[k], *args)
+
+        futures = [self._executor.submit(kernel, cut[j], cut[j + 1], *args) for j in range(1, k - 1)]
+        futures.append(self._executor.submit(kernel, cut[k - 1], cut[k], *args) if before is None
+                       else self._executor.submit(last))
         try:
+            t = time.perf_counter()
             kernel(cut[0], cut[1], *args)
+            if cut[1] > 0:
+                self._env_s = (time.perf_counter() - t) / cut[1]
         except BaseException:
             for f in futures:  # the workers' blocks finish (they write the same arrays), then this raises
                 f.exception()
@@ -224,13 +250,11 @@ class ArrayVectorEnv(VectorEnv):
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             again = np.flatnonzero(self._autoreset)
             mask = ~self._autoreset
-            rewards, terminated = self._step_envs(actions, mask)
+            rewards, terminated = self._step_and_reset(actions, mask, again)
             rewards, terminated = np.where(mask, rewards, 0.0), terminated & mask
             self._elapsed += mask
             truncated = self._truncated() & mask
-            if again.size:
-                self._reset_envs(again, {})
-                self._elapsed[again] = 0
+            self._elapsed[again] = 0
             obs, infos = self._observe(again), self._infos()
         else:
             mask = np.ones(n, dtype=bool)
@@ -250,6 +274,14 @@ class ArrayVectorEnv(VectorEnv):
                              _final_info=_mask(done, n))
         self._autoreset = terminated | truncated
         return obs, np.asarray(rewards, dtype=np.float64), terminated, truncated, infos
+
+    def _step_and_reset(self, actions: np.ndarray, mask: np.ndarray, again: np.ndarray):
+        """``_step_envs(actions, mask)``, then ``_reset_envs(again, {})`` where ``again`` (the envs
+        ``mask`` skips) is not empty; returns the step's ``(rewards, terminated)``."""
+        out = self._step_envs(actions, mask)
+        if again.size:
+            self._reset_envs(again, {})
+        return out
 
     def _truncated(self) -> np.ndarray:
         if self.max_episode_steps is None:

@@ -36,27 +36,33 @@ def _label(x, y, values, x0, y0, res, labels, R):
 
 
 @njit
-def _round(cand, todo, S, G, have_s, have_g, drawn, tries, values, x0, y0, res, labels, R, need, min_dist):
-    """One round of draws: env ``todo[t]`` tests its candidates ``cand[t]`` (k, 3) in order and takes
-    what it lacks (see the module docstring); ``S``, ``G`` and the flags updated in place. A
+def _round(u, lo, span, todo, S, G, have_s, have_g, drawn, tries, values, x0, y0, res, labels, R, need, min_dist):
+    """One round of draws: env ``todo[t]`` tests its candidates ``lo + span * u[t]`` (k, 3) in order and
+    takes what it lacks (see the module docstring); ``S``, ``G`` and the flags updated in place. A
     candidate is good when the clearance grid's lower bound there exceeds ``need`` (> R, the
     circumscribed radius): that alone proves the footprint free at any heading (the proof
     ``CollisionChecker.pose_free`` and ``motion_free`` take first, with a margin of 1e-9),
-    so no footprint test follows (it cost 2-3 us a candidate, most of a draw)."""
-    k = cand.shape[1]
+    so no footprint test follows (it cost 2-3 us a candidate, most of a draw). The candidates are
+    scaled here, ``lo + span * u`` with numpy's two roundings: numpy's broadcast expression cost
+    20 us a round on 16 envs, more than the tests (``benchmarks.bench_vector``'s NHUnicycle resets)."""
+    k = u.shape[1]
+    cand = np.empty((k, 3))
     for t in range(todo.shape[0]):
         r = todo[t]
+        for j in range(k):
+            for d in range(3):
+                cand[j, d] = lo[d] + span[d] * u[t, j, d]
         first = -1
         new = not have_s[r] and not have_g[r]
         if new:  # an env missing both draws its start first, as the single env does
             for j in range(k):
-                _, lb = _label(cand[t, j, 0], cand[t, j, 1], values, x0, y0, res, labels, R)
+                _, lb = _label(cand[j, 0], cand[j, 1], values, x0, y0, res, labels, R)
                 if lb > need:
                     first = j
                     break
             if first < 0:
                 continue
-            S[r, :] = cand[t, first]
+            S[r, :] = cand[first]
             have_s[r], drawn[r], tries[r] = True, True, -1
         elif have_s[r] and have_g[r]:
             continue
@@ -68,17 +74,17 @@ def _round(cand, todo, S, G, have_s, have_g, drawn, tries, values, x0, y0, res, 
         pick = -1
         if flab > 0:
             for j in range(first + 1, k):
-                lab, lb = _label(cand[t, j, 0], cand[t, j, 1], values, x0, y0, res, labels, R)
+                lab, lb = _label(cand[j, 0], cand[j, 1], values, x0, y0, res, labels, R)
                 if lb > need and lab == flab and \
-                        np.hypot(cand[t, j, 0] - fixed[0], cand[t, j, 1] - fixed[1]) >= min_dist:
+                        np.hypot(cand[j, 0] - fixed[0], cand[j, 1] - fixed[1]) >= min_dist:
                     pick = j
                     break
         if pick >= 0:
             if have_s[r]:
-                G[r, :] = cand[t, pick]
+                G[r, :] = cand[pick]
                 have_g[r] = True
             else:
-                S[r, :] = cand[t, pick]
+                S[r, :] = cand[pick]
                 have_s[r] = True
         tries[r] += 1
         if pick < 0 and drawn[r] and tries[r] >= 3:  # the single env's 100 partner tries
@@ -108,10 +114,9 @@ def draw_pairs(world: World, checker, starts: list, goals: list,
         todo = np.flatnonzero(~(have_s & have_g))
         if todo.size == 0:
             return S, G
-        # rng.uniform(lo, hi, size)'s numbers exactly (numpy computes lo + (hi - lo) * u), at a
-        # fifth of its cost: uniform with array bounds took 17 ns a number
-        cand = lo + span * rng.random((todo.size, 32, 3))
-        _round(cand, todo, S, G, have_s, have_g, drawn, tries, grid.values, grid.x0, grid.y0, grid.res, labels, R,
-               R + CONNECT_RES / 2, MIN_GOAL_DISTANCE)
+        # rng.uniform(lo, hi, size)'s numbers exactly (numpy computes lo + (hi - lo) * u), scaled in
+        # _round: uniform with array bounds took 17 ns a number
+        _round(rng.random((todo.size, 32, 3)), lo, span, todo, S, G, have_s, have_g, drawn, tries, grid.values,
+               grid.x0, grid.y0, grid.res, labels, R, R + CONNECT_RES / 2, MIN_GOAL_DISTANCE)
     raise ValueError(f"world: found no connected start and goal {MIN_GOAL_DISTANCE} m apart "
                      f"for this footprint in {world!r}")

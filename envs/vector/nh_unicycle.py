@@ -13,128 +13,21 @@ from typing import Any
 import numpy as np
 from gymnasium.vector.utils import batch_space
 
-from ..angles import TWO_PI
 from ..checks import check_int
-from ..collision import check_pose, collision_checker, sweep_substeps, swept_free
-from ..jit import njit
-from ..kinematics import action_masks_after, action_velocities, arc_poses
-from ..lidar import lidar_cell_tables, lidar_cells_kernel, lidar_tables
-from ..nh_observations import DictObservation, observation_from_ranges
+from ..collision import check_pose, collision_checker
+from ..kinematics import action_masks_after, action_velocities
+from ..lidar import lidar_cell_tables, lidar_tables
+from ..nh_observations import DictObservation
 from ..nh_unicycle import FIELD_RES, REWARD_TERMS, NHUnicycleEnv
-from ..potential import DistanceField, field_at_kernel, field_shape, precompute_distance_rows, write_distance_fields
+from ..potential import DistanceField, field_shape, precompute_distance_rows, write_distance_fields
 from ..worlds import World, make_world
 from .base import ArrayVectorEnv
 from .nh_pairs import draw_pairs
+from .nh_unicycle_kernels import observe_kernel, start_state, step_kernel
 
 __all__ = ["NHUnicycleVectorEnv"]
 
-
-@njit
-def _wrap_pi(a):
-    """``envs.angles.wrap_pi_float`` compiled (numba has no ``math.fmod``; ``np.fmod`` is the same C call)."""
-    w = math.pi - np.fmod(math.pi - a, TWO_PI)
-    return w - TWO_PI if w > math.pi else (w + TWO_PI if w <= -math.pi else w)
-
 _PRECOMPUTE_ENVS = 128
-
-
-@njit
-def _at_goal(x, y, th, goal, i, tol):
-    """``NHUnicycleEnv._at_goal`` for env ``i`` at ``(x, y, th)``; ``tol``: the env's ``_tol``."""
-    dx, dy = goal[i, 0] - x, goal[i, 1] - y
-    if dx * dx + dy * dy > tol[2]:
-        return False
-    return tol[1] < 0.0 or abs(_wrap_pi(goal[i, 2] - th)) <= tol[1]
-
-
-@njit
-def _start_state(idx, field, fn, fpar, pose, goal, tol, phi, success):
-    """The potential at each new start and whether it already lies within the goal's tolerance
-    (``NHUnicycleEnv.reset``'s arithmetic)."""
-    for i in idx:
-        phi[i] = field_at_kernel(field[i, :fn[i, 0], :fn[i, 1]], fpar[i], pose[i, 0], pose[i, 1])
-        success[i] = _at_goal(pose[i, 0], pose[i, 1], pose[i, 2], goal, i, tol)
-
-
-@njit
-def _step_kernel(lo, hi, reward, done, act, mask, continuous, controls, speed, turn_rate, dt, margin, R, is_disk,
-                 weights, tol, pose, goal, phi, last_mode, path, switches, steps, wid, terms, success, collision,
-                 prev, grid, gpar, gn, disk_r, av, an, bv, bn, bh, bk, bbox, bounds,
-                 field, fpar, fn, want_obs, obs, seg, rays, max_range, starts, diag, cells):
-    """One step of envs ``lo:hi`` where ``mask`` (into ``reward``, ``done``); the single env's step,
-    statement for statement. Each env touches only its own rows, so blocks of envs may run
-    apart (the kernel releases the GIL)."""
-    p0 = np.empty((1, 3))
-    for i in range(lo, hi):
-        if not mask[i]:
-            continue
-        if continuous:
-            a0, a1 = float(act[i, 0]), float(act[i, 1])
-            v, om = a0 * speed, a1 * turn_rate
-            mode = 3 * (int(a0 > 1e-3) - int(a0 < -1e-3) + 1) + (int(a1 > 1e-3) - int(a1 < -1e-3) + 1)
-            prev[i, 0], prev[i, 1] = v / speed, om / turn_rate
-        else:
-            mode = int(act[i, 0])
-            v, om = controls[mode, 0], controls[mode, 1]
-            prev[i, :] = 0.0
-            prev[i, mode] = 1.0
-        if last_mode[i] >= 0 and mode != last_mode[i]:
-            switches[i] += 1
-        last_mode[i] = mode
-        steps[i] += 1
-        terms[i, 0], terms[i, 1], terms[i, 2], terms[i, 3] = 0.0, -weights[1], 0.0, 0.0
-        x, y, th = pose[i, 0], pose[i, 1], pose[i, 2]
-        w = wid[i]
-        # CollisionChecker.motion_free: the clearance-grid proof first, then the sweep
-        fx, fy = (x - gpar[w, 0]) / gpar[w, 2], (y - gpar[w, 1]) / gpar[w, 2]
-        ix, iy = int(fx + 0.5), int(fy + 0.5)
-        lb = -np.inf
-        if not (fx < -0.5 or fy < -0.5 or ix >= gn[w, 0] or iy >= gn[w, 1]):
-            lb = grid[w, iy, ix] - math.hypot(fx - ix, fy - iy) * gpar[w, 2]
-        free = lb > R + abs(v) * dt + 1e-9
-        if not free:
-            n, delta = sweep_substeps(v, om, dt, R, is_disk, margin)
-            p0[0, 0], p0[0, 1], p0[0, 2] = x, y, th
-            free = swept_free(arc_poses(p0, v, om, dt, n), delta, disk_r, av, an, bv[w], bn[w], bh[w], bk[w],
-                              bbox[w], bounds[w])[0]
-        collision[i] = not free
-        if not free:
-            terms[i, 3] = -weights[3]
-        else:
-            p0[0, 0], p0[0, 1], p0[0, 2] = x, y, th
-            end = arc_poses(p0, v, om, dt, 1)
-            x, y, th = end[0, 1, 0], end[0, 1, 1], _wrap_pi(end[0, 1, 2])
-            pose[i, 0], pose[i, 1], pose[i, 2] = x, y, th
-            path[i] += abs(v) * dt
-            f = field_at_kernel(field[i, :fn[i, 0], :fn[i, 1]], fpar[i], x, y)
-            if f < np.inf and phi[i] < np.inf:
-                terms[i, 0] = weights[0] * (phi[i] - f)
-            phi[i] = f
-        ok = free and _at_goal(x, y, th, goal, i, tol)
-        success[i] = ok
-        if ok:
-            terms[i, 2] = weights[2]
-        reward[i] = terms[i, 1] + terms[i, 3] + terms[i, 0] + terms[i, 2]
-        done[i] = ok or not free
-        if want_obs:
-            _observe_one(i, w, x, y, th, goal, obs, seg, rays, max_range, starts, diag, cells)
-
-
-@njit
-def _observe_one(i, w, x, y, th, goal, obs, seg, rays, max_range, starts, diag, cells):
-    """The single env's observation (``vector_observation_kernel``) of env ``i``, its lidar from the
-    cell tables (``envs.lidar.lidar_cells_kernel``: the same ranges to the bit)."""
-    ok, cpar, offsets, entries, lbs = cells
-    ranges = lidar_cells_kernel(x, y, th, seg[w], rays, max_range, starts[w], ok[w], cpar[w], offsets[w], entries[w],
-                                lbs[w])
-    obs[i] = observation_from_ranges(ranges, x, y, th, goal[i, 0], goal[i, 1], goal[i, 2], max_range, diag[w])
-
-
-@njit
-def _observe_kernel(idx, pose, goal, wid, obs, seg, rays, max_range, starts, diag, cells):
-    for i in idx:
-        _observe_one(i, wid[i], pose[i, 0], pose[i, 1], pose[i, 2], goal, obs, seg, rays, max_range, starts, diag,
-                     cells)
 
 
 def _stack(arrays: list[np.ndarray], fill: float) -> np.ndarray:
@@ -160,9 +53,9 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
     ## Description
     The single env (``envs.nh_unicycle.NHUnicycleEnv``, the reference) with the state of
     every env in arrays: poses, goals, distance fields, episode counters. A step is one
-    compiled loop over the envs (``envs.jit``) calling the single env's own kernels: the
-    clearance-grid proof and the sweep of ``envs.collision`` (``sweep_substeps``,
-    ``swept_free``), the exact arc of ``envs.kinematics``, the field look-up of
+    compiled loop over the envs (``envs.vector.nh_unicycle_kernels``, ``envs.jit``) calling the
+    single env's own kernels: the clearance-grid proof and the sweep of ``envs.collision``
+    (``sweep_substeps``, ``swept_free``), the exact arc of ``envs.kinematics``, the field look-up of
     ``envs.potential`` and the observation kernel of ``envs.nh_observations``. From the
     same world, start, goal and actions it returns the single env's observations, rewards,
     flags and infos exactly (``tests/test_vector_nh_unicycle.py``). With 128 envs or more the lidar
@@ -203,10 +96,11 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
 
     ## Arguments
     ``num_envs``, ``max_episode_steps`` (None: no limit), ``autoreset_mode``, ``world_pool``,
-    ``num_threads`` (the step's compiled loop in that many blocks of envs, one per thread;
-    None: ``envs.vector.base.default_threads``, the cores from 256 envs on: 1.3-1.8x the
-    steps/s of one thread at 1024 envs on 2 cores; the answers are the same for any number), and every
-    argument of ``NHUnicycleEnv`` with its default.
+    ``num_threads`` (the step's compiled loop in that many blocks of envs, one per thread, the
+    resets of the envs that ended at the last step on the last thread beside the others' blocks;
+    None: ``envs.vector.base.default_threads``, the cores from 256 envs on: 1.2-1.8x the
+    steps/s of one thread at 1024 envs on 2 cores, depending on their other load; the answers
+    are the same for any number), and every argument of ``NHUnicycleEnv`` with its default.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -242,7 +136,7 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         self._field_radius = max(0.0, e.footprint.inscribed_radius - FIELD_RES * math.sqrt(2) - 1e-9)
         self._env_kwargs, self._renderer, self._reseeded = dict(env_kwargs), None, True
         self._slots: list[World] = []
-        self._precomputed: set[int] = set()
+        self._slot_cache: dict[int, tuple] = {}
         self._pool: list[int] = []
         n = self.num_envs
         self._random = np.full(n, isinstance(env_kwargs.get("world"), str) and env_kwargs["world"] == "random")
@@ -307,7 +201,7 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         that ``lidar_kernel`` answers."""
         if self.num_envs < _PRECOMPUTE_ENVS or self._dict_obs:
             blocked = (np.zeros((1, 1), dtype=bool), np.array([0.0, 0.0, 1.0, 1.0, 1.0, 1.0]),
-                       np.zeros(2, dtype=np.int64), np.zeros(1, dtype=np.int64), np.zeros(1))
+                       np.zeros(2, dtype=np.int32), np.zeros(1, dtype=np.int32), np.zeros(1, dtype=np.float32))
             tabs = [blocked] * len(self._slots)
         else:
             tabs = [lidar_cell_tables(w, self.env.max_range) for w in self._slots]
@@ -338,37 +232,40 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
             self._wid[rnd] = np.asarray(self._pool)[self.np_random.integers(len(self._pool), size=len(rnd))]
         self._reseeded = False
         need_head = e.goal_tolerance[1] is not None
-        starts = options.get("start", [None] * len(idx))
-        goals = options.get("goal", [None] * len(idx))
-        for w in np.unique(self._wid[idx]):
-            sel = np.flatnonzero(self._wid[idx] == w)
+        starts, goals = options.get("start"), options.get("goal")
+        wids = self._wid[idx]
+        groups = [(0, np.arange(len(idx)))] if len(self._slots) == 1 else \
+            [(w, np.flatnonzero(wids == w)) for w in np.unique(wids)]
+        for w, sel in groups:
             world = self._slots[w]
-            checker = collision_checker(world, e.footprint)
-            s = [None if starts[k] is None else check_pose(starts[k], "options['start']", checker, True) for k in sel]
-            g = [None if goals[k] is None else check_pose(goals[k], "options['goal']", checker, need_head) for k in sel]
-            if self.num_envs >= _PRECOMPUTE_ENVS and id(world) not in self._precomputed:  # slots keep worlds alive
-                # most goal cells' rows are needed within a few steps anyway: all at once
-                precompute_distance_rows(world, self._field_radius, FIELD_RES)
-                self._precomputed.add(id(world))
-            S, G = draw_pairs(world, checker, s, g, self.np_random)
+            checker, (ny, nx), fpar = self._slot_tables(w)
             rows = idx[sel]
-            self._pose[rows], self._goal[rows], self._start[rows] = S, G, S
-            ny, nx = field_shape(world, self._field_radius, FIELD_RES)
+            s = [None] * len(sel) if starts is None else \
+                [None if starts[k] is None else check_pose(starts[k], "options['start']", checker, True) for k in sel]
+            g = [None] * len(sel) if goals is None else \
+                [None if goals[k] is None else check_pose(goals[k], "options['goal']", checker, need_head) for k in sel]
+            S, G = draw_pairs(world, checker, s, g, self.np_random)
             if self._field.shape[1] < ny or self._field.shape[2] < nx:
                 grown = np.full((self.num_envs, max(ny, self._field.shape[1]), max(nx, self._field.shape[2])), np.inf)
                 grown[:, :self._field.shape[1], :self._field.shape[2]] = self._field
                 self._field = grown
             write_distance_fields(self._field, rows, world, G[:, :2], self._field_radius, FIELD_RES)
-            self._fn[rows] = (ny, nx)
-            self._fpar[rows] = (*world.bounds[:2], FIELD_RES, *world.bounds)
-        self._last_mode[idx] = -1
-        self._path[idx] = 0.0
-        self._switches[idx] = self._steps[idx] = 0
-        self._terms[idx] = 0.0
-        self._collision[idx] = False
-        self._prev[idx] = 0.0
-        _start_state(idx, self._field, self._fn, self._fpar, self._pose, self._goal, self._tol, self._phi,
-                     self._success)
+            start_state(rows, S, G, ny, nx, fpar, self._field, self._fn, self._fpar, self._pose, self._goal,
+                        self._start, self._tol, self._phi, self._success, self._last_mode, self._path, self._switches,
+                        self._steps, self._terms, self._collision, self._prev)
+
+    def _slot_tables(self, w: int) -> tuple:
+        """(collision checker, field shape, field parameters) of slot ``w``, kept per slot (looked up
+        at every reset they cost as much as the draws); with many envs, the first also computes the
+        world's field rows."""
+        if w not in self._slot_cache:
+            world, e = self._slots[w], self.env
+            if self.num_envs >= _PRECOMPUTE_ENVS:  # most goal cells' rows are needed within a few steps anyway
+                precompute_distance_rows(world, self._field_radius, FIELD_RES)
+            self._slot_cache[w] = (collision_checker(world, e.footprint),
+                                   field_shape(world, self._field_radius, FIELD_RES),
+                                   np.array([*world.bounds[:2], FIELD_RES, *world.bounds], dtype=float))
+        return self._slot_cache[w]
 
     # ------------------------------------------------------------------ stepping
     def reset(self, *, seed: int | None = None, options: dict | None = None):
@@ -376,7 +273,8 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         self._reseeded = self._reseeded or seed is not None
         return super().reset(seed=seed, options=options)
 
-    def _step_envs(self, actions: np.ndarray, mask: np.ndarray):
+    def _step_envs(self, actions: np.ndarray, mask: np.ndarray, before=None):
+        """The step kernel over the envs where ``mask``; ``before``: ``run_blocks``' work on the last thread."""
         e = self.env
         n = self.num_envs
         act = np.ascontiguousarray(actions.reshape(n, -1))
@@ -387,8 +285,17 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
             self._prev, self._grid, self._gpar, self._gn, self._disk_r, self._av, self._an, self._bv, self._bn,
             self._bh, self._bk, self._bbox, self._bounds, self._field, self._fpar, self._fn, not self._dict_obs,
             self._obs, self._seg, self._rays, e.max_range, self._starts, self._diag, self._cells)
-        self.run_blocks(_step_kernel, *args)
+        self.run_blocks(step_kernel, *args, before=before)
         return reward, done
+
+    def _step_and_reset(self, actions: np.ndarray, mask: np.ndarray, again: np.ndarray):
+        """With several threads, the resets of ``again`` (Python with the GIL: draws, fields) run on
+        the last block's thread while the others step (compiled, without the GIL): they touch
+        only the rows of ``again``, which the step skips (``benchmarks.bench_vector``: at 1024 envs
+        on 2 threads the resets took ~0.3 ms of a ~2.8 ms step)."""
+        if self.num_threads < 2 or not again.size:
+            return super()._step_and_reset(actions, mask, again)
+        return self._step_envs(actions, mask, before=lambda: self._reset_envs(again, {}))
 
     def action_masks(self) -> np.ndarray:
         """``(num_envs, 4)`` bools, row ``i`` env ``i``'s ``NHUnicycleEnv.action_masks()`` (discrete only)."""
@@ -400,8 +307,8 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         e = self.env
         if not self._dict_obs:
             if len(idx):
-                _observe_kernel(np.asarray(idx, dtype=np.int64), self._pose, self._goal, self._wid, self._obs,
-                                self._seg, self._rays, e.max_range, self._starts, self._diag, self._cells)
+                observe_kernel(np.asarray(idx, dtype=np.int64), self._pose, self._goal, self._wid, self._obs,
+                               self._seg, self._rays, e.max_range, self._starts, self._diag, self._cells)
             return self._obs.copy()
         # the dict layout: envs.nh_observations' batch, one call per world
         out = {k: np.zeros(sp.shape, sp.dtype) for k, sp in self.observation_space.spaces.items()}
