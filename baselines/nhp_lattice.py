@@ -137,8 +137,8 @@ def coarse_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp, start=No
     ncy = int(math.floor((ymax - ymin) / rc + 1e-9)) + 1
     d = np.hypot(*np.meshgrid(xmin + rc * np.arange(ncx) - goal[0], ymin + rc * np.arange(ncy) - goal[1]))
     OFF, NOFF, WOFF = _coarse_moves(speed)
-    ok, EV = geo.world.cached(("nhp_coarse_edges", geo.footprint.inscribed_radius, rc, OFF.tobytes(), NOFF.tobytes()),
-                              lambda: _coarse_edges(geo, ncx, ncy, OFF, NOFF))
+    ok, EV = geo.world.cached(("nhp_coarse_edges", geo.footprint.inscribed_radius, _FLOOR_SLACK, rc, OFF.tobytes(),
+                               NOFF.tobytes()), lambda: _coarse_edges(geo, ncx, ncy, OFF, NOFF))
     okp = ok.reshape(ncy, ncx)
     near = okp & (d <= tol_pos + _GOAL_SLACK * rc)
     if not near.any():
@@ -156,8 +156,8 @@ def coarse_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp, start=No
         aim, start_plane = COARSE_AIM, sy * ncx + sx
         H = (aim * rc / speed) * np.hypot(*np.meshgrid(np.arange(ncx) - sx, np.arange(ncy) - sy)).ravel()
     turn_cost, sp = (TWO_PI / K) / turn_rate, max(sp, 0.0)
-    key = (geo.footprint.inscribed_radius, rc, OFF.tobytes(), WOFF.tobytes(), goals.tobytes(), start_plane, turn_cost,
-           sp, COARSE_STOP, aim)
+    key = (geo.footprint.inscribed_radius, _FLOOR_SLACK, rc, OFF.tobytes(), WOFF.tobytes(), goals.tobytes(), start_plane,
+           turn_cost, sp, COARSE_STOP, aim)
     fields = geo.world.cached(("nhp_coarse_fields",), collections.OrderedDict)
     D = fields.get(key)
     if D is None:

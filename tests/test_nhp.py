@@ -317,8 +317,8 @@ def reference_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp):
     OFF, NOFF, WOFF = nhp_lattice._coarse_moves(speed)
     D = nhp_lattice.coarse_cost_to_go(geo, goal, tol_pos, tol_th, speed, turn_rate, sp)
     _, _, ncy, ncx = D.shape
-    ok, EV = geo.world._cache[("nhp_coarse_edges", geo.footprint.inscribed_radius, rc, OFF.tobytes(),
-                               NOFF.tobytes())]
+    ok, EV = geo.world._cache[("nhp_coarse_edges", geo.footprint.inscribed_radius, nhp_lattice._FLOOR_SLACK, rc,
+                               OFF.tobytes(), NOFF.tobytes())]
     plane = ncx * ncy
     node = np.arange(plane)
     ix, iy = node % ncx, node // ncx
