@@ -22,8 +22,9 @@ Orderings (``heuristic=``):
   kind differs from the only kind left).
 - ``"potential"`` (default): cost + ``POTENTIAL_WEIGHT`` x the larger of that estimate
   and an obstacle-aware cost-to-go field that counts the turns and switches a corridor
-  forces. The field is the exact cost-to-go (a compiled Dijkstra backwards from the goal)
-  on a coarse relaxed lattice: nodes ``COARSE_RES`` apart where the footprint's inscribed
+  forces. The field is the exact cost-to-go (a compiled Dijkstra backwards from the goal,
+  aimed at the start as an A* and stopped where the states left out cost more from the
+  start than any plan the search looks at) on a coarse relaxed lattice: nodes ``COARSE_RES`` apart where the footprint's inscribed
   disk (optimistically) fits, ``COARSE_HEADINGS`` headings, and a mode (the last action
   drove forwards / backwards / turned); edges: a translation of two coarse cells along
   the heading (distance / speed; along a neighbouring lattice direction at
