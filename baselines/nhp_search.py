@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from envs.angles import TWO_PI
+from envs.angles import TWO_PI, wrap_pi_kernel
 from envs.collision import swept_free
 from envs.jit import njit
 from envs.kinematics import arc_poses
@@ -59,18 +59,6 @@ N_INTS = 7
  F_GRID_RES, F_COARSE_X0, F_COARSE_Y0, F_COARSE_RES) = range(28)
 N_FLOATS = 28
 
-
-
-@njit
-def _wrap(a):
-    # envs.angles.wrap_pi_float to the bit (numba has no math.fmod; np.fmod is the same C fmod).
-    # fmod returns x itself for 0 <= x < 2 pi, the search's usual case, where the call is
-    # skipped (up to four wraps an expansion; see field_value for what it saves).
-    x = math.pi - a
-    w = math.pi - (x if 0.0 <= x < TWO_PI else np.fmod(x, TWO_PI))
-    return w - TWO_PI if w > math.pi else (w + TWO_PI if w <= -math.pi else w)
-
-
 _FIRST_TURN = 2  # envs.kinematics.Action.CCW: actions from this number on are turns
 
 
@@ -84,7 +72,7 @@ def euclid_kernel(dx, dy, th, last, goal_th, tol_pos, tol_th, speed, turn_rate, 
         h = d / speed
     need_r = False
     if tol_th >= 0.0:
-        e = abs(_wrap(th - goal_th)) - tol_th
+        e = abs(wrap_pi_kernel(th - goal_th)) - tol_th
         if e > 0.0:
             h += e / turn_rate
             need_r = True
@@ -113,7 +101,7 @@ def field_value(D, cx0, cy0, rc, x, y, th, mode):
     ``mode < 0`` (no action yet) takes the cheapest mode; no reached neighbour: ``FAR``.
     The search calls it for every new node (two an expansion), so the corners are summed
     unrolled and the heading is wrapped without ``fmod`` where it lies in [-2 pi, 2 pi):
-    with ``_wrap``'s like shortcut, 3-12% off a potential search on the benchmark's
+    with ``envs.angles.wrap_pi_kernel``'s like shortcut, 3-12% off a potential search on the benchmark's
     corridors (the look-ups' share of an expansion from 0.19 to 0.14 us), the same values
     to the bit.
     """
@@ -257,7 +245,7 @@ def search_chunk(X, Y, TH, G, PAR, ACT, LAZY, KEY, HK, HS, HN, closed, best, cnt
             break
         closed[key] = 1
         x, y, th, g, last = X[n], Y[n], TH[n], G[n], ACT[n]
-        if math.hypot(x - gx, y - gy) <= tol_pos_in and (not has_tol_th or abs(_wrap(th - gth)) <= tol_th_in):
+        if math.hypot(x - gx, y - gy) <= tol_pos_in and (not has_tol_th or abs(wrap_pi_kernel(th - gth)) <= tol_th_in):
             cnt[C_FOUND] = n
             status = DONE_FOUND
             break
@@ -274,7 +262,7 @@ def search_chunk(X, Y, TH, G, PAR, ACT, LAZY, KEY, HK, HS, HN, closed, best, cnt
         for a in range(n_actions):
             is_turn = TURN[a] != 0.0
             if is_turn:
-                nx_, ny_, nth_ = x, y, _wrap(th + TURN[a])
+                nx_, ny_, nth_ = x, y, wrap_pi_kernel(th + TURN[a])
             else:
                 nx_, ny_, nth_ = x + STEP[a] * c, y + STEP[a] * s, th
             ix = int((nx_ - x0) * inv_xy)

@@ -7,7 +7,8 @@ Two ranges are in use, each where the lecture's model asks for it:
 - ``(-pi, pi]`` for headings and heading errors of the unicycle (a signed turn).
 
 Each comes as a numpy function that takes scalars or arrays, and as a plain-float twin for
-the environments' step paths, where numpy's call overhead dominates a scalar.
+the environments' step paths, where numpy's call overhead dominates a scalar; the heading
+wrap also as a compiled twin for the kernels (``wrap_pi_kernel``).
 """
 
 from __future__ import annotations
@@ -16,7 +17,9 @@ import math
 
 import numpy as np
 
-__all__ = ["TWO_PI", "wrap_2pi", "wrap_pi", "wrap_2pi_float", "wrap_pi_float", "angle_diff"]
+from .jit import njit
+
+__all__ = ["TWO_PI", "wrap_2pi", "wrap_pi", "wrap_2pi_float", "wrap_pi_float", "wrap_pi_kernel", "angle_diff"]
 
 TWO_PI = 2.0 * math.pi
 
@@ -45,6 +48,16 @@ def wrap_2pi_float(a: float) -> float:
 def wrap_pi_float(a: float) -> float:
     """``wrap_pi`` on one plain float."""
     w = math.pi - math.fmod(math.pi - a, TWO_PI)
+    return w - TWO_PI if w > math.pi else (w + TWO_PI if w <= -math.pi else w)
+
+
+@njit
+def wrap_pi_kernel(a):
+    """``wrap_pi_float`` to the bit, compiled for the kernels (numba has no ``math.fmod``;
+    ``np.fmod`` is the same C call). fmod returns ``x`` itself for ``0 <= x < 2 pi``, the usual
+    case, where the call is skipped (NHP's search wraps up to four headings an expansion)."""
+    x = math.pi - a
+    w = math.pi - (x if 0.0 <= x < TWO_PI else np.fmod(x, TWO_PI))
     return w - TWO_PI if w > math.pi else (w + TWO_PI if w <= -math.pi else w)
 
 

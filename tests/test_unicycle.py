@@ -8,7 +8,7 @@ import shapely
 from hypothesis import given, settings, strategies as st
 
 import reference_kernels as ref
-from envs.angles import wrap_pi as wrap_angle
+from envs.angles import wrap_pi as wrap_angle, wrap_pi_float, wrap_pi_kernel
 from envs.collision import CollisionChecker, check_pose
 from envs.footprint import DEFAULT_FOOTPRINT, Footprint
 from envs.grid import clearance
@@ -217,6 +217,16 @@ def test_compiled_checks_equal_numpy_reference(name, fp):
         poses = ref.arc_poses(p, v, om, 0.1, n)
         assert np.array_equal(cc._free(poses, d), ref.free(cc, poses, d))
         np.testing.assert_allclose(arc_poses(p, v, om, 0.1, n), poses, atol=1e-12)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.one_of(st.floats(-20.0, 20.0), st.sampled_from([math.pi, -math.pi, 3 * math.pi, -3 * math.pi, 0.0, -0.0,
+                                                          2 * math.pi, math.nextafter(math.pi, 0.0)])))
+def test_wrap_pi_kernel_is_wrap_pi_float_bit_for_bit(a):
+    # the compiled wrap skips fmod where it is the identity: the same float, sign of zero included
+    got, want = wrap_pi_kernel(a), wrap_pi_float(a)
+    assert math.copysign(1.0, got) == math.copysign(1.0, want) and got == want
+    assert -math.pi < got <= math.pi
 
 
 def test_arc_end_is_arc_poses_last_pose_bit_for_bit():

@@ -13,7 +13,7 @@ import math
 
 import numpy as np
 
-from ..angles import TWO_PI
+from ..angles import wrap_pi_kernel
 from ..collision import sweep_substeps, swept_free
 from ..jit import njit
 from ..kinematics import arc_end, arc_poses
@@ -25,19 +25,12 @@ __all__ = ["step_kernel", "observe_kernel", "start_state"]
 
 
 @njit
-def _wrap_pi(a):
-    """``envs.angles.wrap_pi_float`` compiled (numba has no ``math.fmod``; ``np.fmod`` is the same C call)."""
-    w = math.pi - np.fmod(math.pi - a, TWO_PI)
-    return w - TWO_PI if w > math.pi else (w + TWO_PI if w <= -math.pi else w)
-
-
-@njit
 def _at_goal(x, y, th, goal, i, tol):
     """``NHUnicycleEnv._at_goal`` for env ``i`` at ``(x, y, th)``; ``tol``: the env's ``_tol``."""
     dx, dy = goal[i, 0] - x, goal[i, 1] - y
     if dx * dx + dy * dy > tol[2]:
         return False
-    return tol[1] < 0.0 or abs(_wrap_pi(goal[i, 2] - th)) <= tol[1]
+    return tol[1] < 0.0 or abs(wrap_pi_kernel(goal[i, 2] - th)) <= tol[1]
 
 
 @njit
@@ -108,7 +101,7 @@ def step_kernel(lo, hi, reward, done, act, mask, continuous, controls, speed, tu
             terms[i, 3] = -weights[3]
         else:
             x, y, th = arc_end(x, y, th, v, om, dt)
-            th = _wrap_pi(th)
+            th = wrap_pi_kernel(th)
             pose[i, 0], pose[i, 1], pose[i, 2] = x, y, th
             path[i] += abs(v) * dt
             f = field_at_kernel(field[i, :fn[i, 0], :fn[i, 1]], fpar[i], x, y)
