@@ -6,9 +6,9 @@ Prints, in one run (``python -m benchmarks.bench_vector``):
    "vector_entry_point")``: PushOrient-v0 with a fixed part and with random parts,
    NHUnicycle-v0 on the maze) at 1, 64 and 1024 envs beside ``CartPoleVectorEnv`` at the same
    size, and the ratio (targets at 1024 envs: PushOrient fixed >= 1.0x, random >= 0.1x,
-   NHUnicycle maze >= 0.1x); at 1024 envs NHUnicycle runs on the machine's cores
-   (``num_threads``' default; PushOrient keeps one thread), so each env also gets a row with
-   ``num_threads=1`` and, where it differs, one with the cores;
+   NHUnicycle maze >= 0.1x); at 1024 envs both run on the machine's cores (``num_threads``'
+   default), so each env also gets a row with ``num_threads=1`` and, where it differs, one
+   with the cores;
 2. the same with ``vectorization_mode="sync"`` (Python loops over single envs) beside
    CartPole-v1's ``SyncVectorEnv``;
 3. PPO training throughput (timesteps/s of ``model.learn``) with ``--vec native`` against

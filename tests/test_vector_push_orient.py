@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pickle
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -258,7 +259,91 @@ def test_default_threads_from_256_envs():
     assert default_threads(THREAD_MIN_ENVS - 1) == 1
     assert 1 <= default_threads(THREAD_MIN_ENVS) <= MAX_THREADS
     assert PushOrientVectorEnv(num_envs=8).num_threads == 1
-    assert PushOrientVectorEnv(num_envs=THREAD_MIN_ENVS).num_threads == 1  # measured slower with threads
+    assert PushOrientVectorEnv(num_envs=THREAD_MIN_ENVS).num_threads == default_threads(THREAD_MIN_ENVS)
     from envs.vector.nh_unicycle import NHUnicycleVectorEnv
 
     assert NHUnicycleVectorEnv.threads_by_default
+
+
+def _rollout(vec, actions, seed=4):
+    out = [vec.reset(seed=seed)]
+    out += [vec.step(a) for a in actions]
+    return out
+
+
+def _actions(n, steps=30, seed=9):
+    rng = np.random.default_rng(seed)
+    return [rng.uniform(-1, 1, size=(n, 1)).astype(np.float32) for _ in range(steps)]
+
+
+def test_spin_workers_share_the_step_and_park_when_idle():
+    """With two threads the fused step's chunks go to the spinning worker too (it takes some),
+    it parks after ``spin_s`` without work, a step wakes it, and none of that changes an answer."""
+    from envs.jit import HAVE_NUMBA
+    from envs.vector import spin
+
+    n = 300
+    acts = _actions(n)
+    ref = _rollout(PushOrientVectorEnv(num_envs=n, num_threads=1), acts)
+    vec = PushOrientVectorEnv(num_envs=n, num_threads=2)
+    pool = vec._spin_pool()
+    assert pool.ctrl[spin.COUNT] > 1 and pool.workers == (1 if HAVE_NUMBA else 0)
+    out = _rollout(vec, acts[:10])
+    if HAVE_NUMBA:
+        deadline = time.monotonic() + 5.0
+        while pool.ctrl[spin._STATE] != spin.PARKED and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert pool.ctrl[spin._STATE] == spin.PARKED  # idle: not burning a core
+    out += [vec.step(a) for a in acts[10:]]
+    _assert_same_outputs(tuple(ref), tuple(out))
+    vec.close()
+    assert not any(t.name.startswith("SpinPool") and t.is_alive() for t in pool.threads)
+    vec.close()  # idempotent
+
+
+def test_spin_pool_stops_with_its_env_and_restarts_in_a_forked_child():
+    """An env dropped without close() stops its worker; a child forked after the worker started
+    steps on (its own worker, or the caller alone) to the same answers as the parent."""
+    import gc
+    import multiprocessing as mp
+
+    n = 300
+    acts = _actions(n, steps=6)
+    vec = PushOrientVectorEnv(num_envs=n, num_threads=2)
+    _rollout(vec, acts[:3])
+    pool = vec._spin
+    threads = pool.threads
+    if "fork" in mp.get_all_start_methods():
+        ctx = mp.get_context("fork")
+        queue = ctx.Queue()
+        child = ctx.Process(target=lambda: queue.put([vec.step(a)[:4] for a in acts[3:]]))
+        child.start()
+        got = queue.get(timeout=60)
+        child.join(timeout=60)
+        assert child.exitcode == 0
+        want = [vec.step(a)[:4] for a in acts[3:]]
+        _assert_same_outputs(tuple(map(tuple, want)), tuple(map(tuple, got)))
+    del vec, pool
+    gc.collect()
+    for t in threads:
+        t.join(timeout=5)
+        assert not t.is_alive()
+
+
+@pytest.mark.parametrize("action_type", ["continuous", "discrete"])
+def test_fused_step_refuses_bad_actions_and_changes_nothing(action_type):
+    """An action outside the space raises ValueError naming ``actions`` before anything moves:
+    the next valid step equals that of an env that never saw the bad one."""
+    n = 300
+    pair = [PushOrientVectorEnv(num_envs=n, num_threads=2, action_type=action_type) for _ in range(2)]
+    pair[0].action_space.seed(1)
+    acts = [pair[0].action_space.sample() for _ in range(12)]
+    bad = acts[0].copy()
+    bad[n // 2] = np.nan if action_type == "continuous" else 72
+    outs = [vec.reset(seed=2) for vec in pair]
+    for t, a in enumerate(acts):
+        if t % 4 == 3:
+            with pytest.raises(ValueError, match="actions"):
+                pair[0].step(bad)
+        outs = [vec.step(a) for vec in pair]
+        _assert_same_outputs(*outs)

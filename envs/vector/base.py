@@ -33,7 +33,10 @@ cgroup's quota, as a container or a cluster scheduler sets it), at most ``MAX_TH
 on one machine). The answers do not
 depend on the number of threads (tests), nor on where the blocks are cut: ``run_blocks`` may
 shrink the block of a thread that first runs other work (``before``), by the time that work
-took the last time, so that the threads end together.
+took the last time, so that the threads end together. ``run_blocks`` wakes pool threads
+blocked on locks (45-140 us a hand-over on a 2-core VM): right for a step of milliseconds
+(NHUnicycle); a step of about a hundred microseconds (PushOrient) shares its chunks with
+spinning workers instead (``envs.vector.spin``, with the same ``num_threads``).
 """
 
 from __future__ import annotations

@@ -3,14 +3,15 @@
 ``gym.make_vec("PushOrient-v0", num_envs=1024)`` builds :class:`PushOrientVectorEnv` (the
 registration's ``vector_entry_point``) with every kwarg of ``envs.push_orient.PushOrientEnv``.
 In ``"next_step"`` mode with the belief observation (the defaults) one ``step`` is one
-compiled pass over all envs (``envs.vector.push_orient_kernels.step_kernel``): the ended
-envs start their next episode (part and orientation drawn first, in Python, from
-``np_random``), the others are pushed with the single env's arithmetic operation for
-operation, then each env's flags, observation bins (into a copy of every env's potential and
-a zero mask) and infos. Otherwise the push, the observation and the infos are separate
-passes of the same kernel (and ``candidate_rows`` for the candidates observation). So from
-the same part, start orientation and actions the observations, rewards, flags and infos
-equal the single env's.
+compiled call (``envs.vector.push_orient_kernels.next_step``, then ``step_kernel`` over
+chunks of envs): the ended envs start their next episode, the others are pushed with the
+single env's arithmetic operation for operation, then each env's flags, observation (its
+potential, then its belief's bins) and infos. Otherwise the push, the observation and the
+infos are separate passes of the same kernel (and ``candidate_rows`` for the candidates
+observation). So from the same part, start orientation and actions the observations,
+rewards, flags and infos equal the single env's. From 256 envs the chunks are shared with
+``num_threads - 1`` worker threads that wait by spinning (``envs.vector.spin``): a thread
+woken from a lock costs more than half of a step.
 
 ## Random parts: a pool
 
@@ -41,9 +42,8 @@ seeding stays deterministic.
 ``num_envs``, ``max_episode_steps`` (20 as registered; ``make_vec`` passes it),
 ``autoreset_mode`` (``"next_step"`` or ``"same_step"``), the single env's kwargs, and for
 random parts ``part_pool_size`` (default ``min(256, 8 * num_envs)``) and ``part_reuse``
-(default 64), ``num_threads`` (the step's pass in that many blocks of envs, one per thread;
-None: one, since at 1024 envs on 2 cores two threads measured slower than one; the answers
-are the same for any number). ``reset(options=...)`` takes the single env's keys
+(default 64), ``num_threads`` (default: ``envs.vector.base.default_threads``; the answers are
+the same for any number). ``reset(options=...)`` takes the single env's keys
 (``"orientation"``, ``"part"``, ``"com"``), each one value for every env or a sequence of
 ``num_envs`` values.
 
@@ -75,7 +75,10 @@ from ..checks import check_int
 from ..orienting_task import PartModel, draw_part_model, grid_optimum, is_random_part, resolve_part
 from ..push_orient import PushOrientEnv
 from .base import ArrayVectorEnv
-from .push_orient_kernels import candidate_rows, step_kernel, useful_pushes
+from .part_tables import PartTables
+from .push_orient_kernels import (actions_ok, candidate_rows, finish_steps, next_step, run_steps, serve_steps,
+                                  useful_pushes)
+from .spin import SpinPool
 
 __all__ = ["PushOrientVectorEnv"]
 
@@ -83,66 +86,11 @@ _SINGLE_KWARGS = tuple(k for k in inspect.signature(PushOrientEnv).parameters)
 _INFO_KEYS = ("orientation", "belief", "period", "pushes", "is_success", "optimal_pushes", "goldberg_pushes", "alpha")
 
 
-class _PartTables:
-    """Part models in rows of padded arrays, as the kernels read them; rows are reused once
-    no env and no pool entry refers to them."""
-
-    def __init__(self, n_bins: int, capacity: int = 8):
-        self.models: list[PartModel | None] = [None] * capacity
-        self.n_bins = n_bins
-        self._alloc(capacity, 8, 4)
-
-    def _alloc(self, cap: int, width: int, n_width: int) -> None:
-        old = getattr(self, "Ms", None)
-        fields = dict(uf=(cap, width + 1, np.float64), Ms=(cap, None, np.int64), cs=(cap, None, np.int64),
-                      stable=(cap, width, np.float64), us=(cap, n_width + 1, np.float64),
-                      ns=(cap, None, np.int64), svs=(cap, n_width, np.float64), periods=(cap, None, np.float64),
-                      separated=(cap, None, np.bool_), pot=(cap, self.n_bins, np.float32),
-                      optimal=(cap, None, np.int64), goldberg=(cap, None, np.int64))
-        for name, (rows, cols, dtype) in fields.items():
-            arr = np.zeros((rows,) if cols is None else (rows, cols), dtype=dtype)
-            if old is not None:
-                prev = getattr(self, name)
-                arr[tuple(slice(0, s) for s in prev.shape)] = prev
-            setattr(self, name, arr)
-        self.width, self.n_width = width, n_width
-
-    def write(self, row: int, model: PartModel) -> None:
-        F = model.transfer
-        M, n = len(F.stable_angles), F.n_per_period
-        cap = len(self.models)
-        if row >= cap or M > self.width or n > self.n_width:
-            new_cap = max(cap, row + 1) if row < cap else max(2 * cap, row + 1)
-            self._alloc(new_cap, max(self.width, M), max(self.n_width, n))
-            self.models += [None] * (new_cap - cap)
-        self.models[row] = model
-        # TransferFunction.step_index's full turn: the unstable points closed by the first + 2*pi
-        self.uf[row, : M + 1] = [float(x) for x in F.unstable] + [float(F.unstable[0]) + TWO_PI]
-        self.cs[row] = 1 if F.stable[0] < F.unstable[0] else 0
-        self.Ms[row], self.ns[row] = M, n
-        self.stable[row, :M] = F.stable_angles
-        self.us[row, : n + 1] = F.step_starts
-        self.svs[row, :n] = F.step_values
-        self.periods[row], self.separated[row] = F.period, F.classes_separated
-        self.pot[row] = model.potential_obs
-        self.optimal[row], self.goldberg[row] = model.optimal_pushes, model.goldberg_pushes
-
-    def free_rows(self, used: np.ndarray, k: int) -> list[int]:
-        """``k`` rows that ``used`` (row indices still referred to) does not name."""
-        taken = np.zeros(len(self.models) + k, dtype=bool)
-        taken[used] = True
-        return [int(r) for r in np.flatnonzero(~taken)[:k]]
-
-
 class PushOrientVectorEnv(ArrayVectorEnv):
     """``num_envs`` PushOrient-v0 envs stepped together (see the module docstring)."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
     option_keys = ("orientation", "part", "com")
-    # measured (benchmarks/bench_vector.py, 1024 envs, 2 cores): the whole step's pass costs
-    # ~140 us, so splitting it saves less than one hand-over of a block to a thread (~80 us on
-    # this machine): two threads are slower than one (0.49x CartPoleVectorEnv against 0.68x)
-    threads_by_default = False
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = 20, autoreset_mode: Any = "next_step",
                  part_pool_size: int | None = None, part_reuse: int = 64, num_threads: int | None = None, **kwargs):
@@ -171,7 +119,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         self._discrete = ref.action_type == "discrete"
 
         n = self.num_envs
-        self._tables = _PartTables(ref.n_bins, capacity=2 + n)
+        self._tables = PartTables(ref.n_bins, capacity=2 + n)
         self._random = is_random_part(self._part_spec)
         if self._random:
             self.part_pool_size = check_int(min(256, 8 * n) if part_pool_size is None else part_pool_size,
@@ -198,6 +146,11 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         self._none = {"float": np.zeros(0), "float_rows": np.zeros((0, 0)), "int": np.zeros(0, np.int64),
                       "bool": np.zeros(0, dtype=bool), "obs": np.zeros((0, 0), dtype=np.float32),
                       "no_push": np.zeros(n, dtype=bool), "alpha": np.zeros(n)}
+        self._spin: SpinPool | None = None  # built on first use (threads do not pickle)
+        self._none["actions"] = np.zeros(0, dtype=self.action_space.dtype)
+        self._kernel_angles = ref.n_angles if self._discrete else 0  # the kernels' switch: > 0 discrete
+        # the fixed part's next start orientations, drawn from np_random ahead (``_draw_ahead``)
+        self._uniforms, self._cursor = np.zeros(0), np.zeros(1, dtype=np.int64)
 
     # ------------------------------------------------------------------ parts
     def _build(self, vertices, com) -> PartModel:
@@ -243,13 +196,8 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             self._next_refresh = (slot + 1) % len(self._pool)
 
     # ------------------------------------------------------------------ options
-    @staticmethod
-    def _single_orientation(value) -> bool:
-        return np.ndim(value) == 0
-
-    @staticmethod
-    def _single_com(value) -> bool:
-        return value is None or np.ndim(value) == 1
+    _single_orientation = staticmethod(lambda value: np.ndim(value) == 0)
+    _single_com = staticmethod(lambda value: value is None or np.ndim(value) == 1)
 
     @staticmethod
     def _single_part(value) -> bool:
@@ -287,6 +235,8 @@ class PushOrientVectorEnv(ArrayVectorEnv):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         if seed is not None and self._random:
             self._pool_stale = True  # reset(seed=s) draws the same pool every time
+        if seed is not None:
+            self._uniforms, self._cursor[0] = self._uniforms[:0], 0  # drawn before the reseed
         return super().reset(seed=seed, options=options)
 
     def _draw_starts(self, idx: np.ndarray, options: dict[str, list]) -> None:
@@ -308,54 +258,104 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             self._rows[idx] = 0
         if "orientation" in options:
             self._theta[idx] = self._orientations([options["orientation"][i] for i in idx])
-        else:
+        elif self._random:
             self._theta[idx] = self.np_random.uniform(0.0, TWO_PI, size=k)
+        else:
+            c = self._draw_ahead(k)
+            self._theta[idx] = self._uniforms[c:c + k]
+            self._cursor[0] = c + k
         parts_given = "part" in options or "com" in options
         if self._obs_type != "candidates" and (self._random or self._blank_stale or parts_given):
             self._blank[idx, self._ref.n_bins:] = self._tables.pot[self._rows[idx]]
             # stale while some env's row may still hold an option's part
             self._blank_stale = parts_given or (self._blank_stale and len(idx) < self.num_envs)
 
+    def _draw_ahead(self, k: int) -> int:
+        """The cursor into ``_uniforms`` after making sure ``k`` are left: the fixed part's start
+        orientations, ``np_random.uniform(0, TWO_PI)`` drawn ahead, so that ``next_step`` takes
+        them in compiled code. All of that part's draws come from there, in order: the same
+        numbers as drawing each when needed (a seeded reset empties it)."""
+        c = int(self._cursor[0])
+        if len(self._uniforms) - c < k:
+            more = self.np_random.uniform(0.0, TWO_PI, size=max(k, 4 * self.num_envs, 4096))
+            self._uniforms, self._cursor[0], c = np.concatenate([self._uniforms[c:], more]), 0, 0
+        return c
+
     def _reset_envs(self, idx: np.ndarray, options: dict[str, list]) -> None:
         self._draw_starts(idx, options)
         self._run(self._none["no_push"], self._none["alpha"], again=idx)  # the kernel's start of an episode
 
     def step(self, actions: Any):
-        """``ArrayVectorEnv.step``; in ``"next_step"`` mode with the belief observation, the same
-        answers from one compiled pass (``step_kernel`` with every section on): the generic
-        step's dozen numpy passes and copies cost more than the pushes at 1024 envs."""
+        """``ArrayVectorEnv.step``; in ``"next_step"`` mode with the belief observation the same
+        answers from ``next_step`` and ``finish_steps`` (the generic step's numpy passes cost more)."""
         if not (self._fused and self._ready):
             return super().step(actions)
-        actions = self._check_actions(actions)
-        n = self.num_envs
-        again = np.flatnonzero(self._autoreset)
-        if again.size:
-            self._draw_starts(again, {})
-        flags = np.empty(n), np.empty(n, dtype=bool), np.empty(n, dtype=bool)
-        obs = self._blank.copy()  # numpy's memcpy of each env's potential and a zero mask, then the set bins
-        info = self._run(~self._autoreset, self._push_angles(actions), again, flags, obs, infos=True)
-        return (obs, *flags, info)
+        pool = self._spin_pool()
+        pool.wake()  # a parked worker wakes while the actions are checked and the starts drawn
+        t, n = self._tables, self.num_envs
+        if self._random or self._blank_stale:  # parts from the pool, template rows: drawn here
+            actions = self._check_actions(actions)
+            again = np.flatnonzero(self._autoreset)
+            if again.size:
+                self._draw_starts(again, {})
+        else:  # the fixed part's orientations, from the buffer (next_step checks the actions first)
+            actions = self._as_actions(actions)
+            again = self._none["int"]
+            self._draw_ahead(n)
+        ok, obs, reward, terminated, truncated, *out = next_step(
+            pool.ctrl, pool.slot, actions.reshape(n), self._kernel_angles, again, self._uniforms, self._cursor,
+            -1 if self.max_episode_steps is None else self.max_episode_steps, self._rows, self._theta, self._alpha,
+            self._full, self._bel, self._pushes, self._term, self._elapsed, self._autoreset, t.uf, t.Ms, t.cs,
+            t.stable, t.us, t.ns, t.svs, t.periods, t.separated, t.optimal, t.goldberg, self._blank_rows(), t.width,
+            self._none["bool"], self._none["float"])
+        if not ok:
+            raise ValueError(f"actions: expected an element of {self.action_space}, got {actions!r}")
+        info = self._info(out)  # while the workers take chunks
+        if not finish_steps(pool.ctrl, pool.slot):
+            raise RuntimeError("step: a SpinPool worker thread stopped in the middle of a step")
+        return obs, reward, terminated, truncated, info
 
-    def _run(self, push: np.ndarray, alpha: np.ndarray, again: np.ndarray | None = None, flags: tuple | None = None,
-             obs: np.ndarray | None = None, infos: bool = False) -> dict | None:
-        """``step_kernel`` over every env (in ``num_threads`` blocks) with the sections the
-        arguments ask for; returns the info dict when ``infos``."""
+    def _blank_rows(self) -> np.ndarray:
+        """The observations' template: one row while every env plays the fixed part."""
+        return self._blank[:1] if not (self._random or self._blank_stale) else self._blank
+
+    def _spin_pool(self) -> SpinPool:
+        """The step's chunks of envs and the ``num_threads - 1`` workers sharing them."""
+        if self._spin is None:
+            self._spin = SpinPool(self.num_envs, self.num_threads - 1, serve_steps, self._args(
+                self._none["no_push"], self._none["alpha"], None, None, None, False))
+        return self._spin
+
+    def _args(self, push, alpha, again, flags, obs, infos) -> tuple:
+        """``step_kernel``'s arguments after ``lo, hi`` (see ``_run``)."""
         t, n, none = self._tables, self.num_envs, self._none
         f, i, b = none["float"], none["int"], none["bool"]
         out = ((np.empty(n), np.empty((n, t.width)), np.empty(n), np.empty(n, np.int64), np.empty(n, dtype=bool),
                 np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n), np.empty(n, dtype=bool)) if infos
                else (f, none["float_rows"], f, i, b, i, i, f, b))
-        self.run_blocks(step_kernel, push, alpha, i if again is None else np.asarray(again, dtype=np.int64),
-                        self._elapsed,
-                        -1 if self.max_episode_steps is None else self.max_episode_steps, self._rows, self._theta,
-                        self._alpha, self._full, self._bel, self._pushes, self._term, t.uf, t.Ms, t.cs, t.stable, t.us,
-                        t.ns, t.svs, t.periods, t.separated, t.optimal, t.goldberg, flags is not None,
-                        *(flags or (f, b, b)), self._autoreset,
-                        none["obs"] if obs is None else obs, infos, *out)
-        if not infos:
-            return None
+        return (push, alpha, none["actions"], self._kernel_angles, i if again is None else np.asarray(again, dtype=np.int64),
+                self._elapsed,
+                -1 if self.max_episode_steps is None else self.max_episode_steps, self._rows, self._theta,
+                self._alpha, self._full, self._bel, self._pushes, self._term, t.uf, t.Ms, t.cs, t.stable, t.us,
+                t.ns, t.svs, t.periods, t.separated, t.optimal, t.goldberg, flags is not None,
+                *(flags or (f, b, b)), self._autoreset, self._blank_rows(), none["obs"] if obs is None else obs, infos,
+                *out)
+
+    def _run(self, push: np.ndarray, alpha: np.ndarray, again: np.ndarray | None = None, flags: tuple | None = None,
+             obs: np.ndarray | None = None, infos: bool = False) -> dict | None:
+        """``step_kernel`` over every env (in the pool's chunks) with the sections the
+        arguments ask for; returns the info dict when ``infos``."""
+        pool = self._spin_pool()
+        pool.wake()
+        args = self._args(push, alpha, again, flags, obs, infos)
+        if not run_steps(pool.ctrl, pool.slot, args):
+            raise RuntimeError("a SpinPool worker thread stopped in the middle of a step")
+        return self._info(args[-9:]) if infos else None
+
+    def _info(self, out) -> dict:
+        """The info dict of ``step_kernel``'s info outputs (``_INFO_KEYS`` order, then ``pushed``)."""
         info = dict(zip(_INFO_KEYS, out[:-1]))
-        masks = np.ones((len(_INFO_KEYS), n), dtype=bool)  # a row each, as SyncVectorEnv gives them
+        masks = np.ones((len(_INFO_KEYS), self.num_envs), dtype=bool)  # a row each, as SyncVectorEnv gives them
         for k, key in enumerate(_INFO_KEYS):
             info[f"_{key}"] = out[-1] if key == "alpha" else masks[k]
         return info
@@ -392,28 +392,27 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             if len(idx):
                 self._write_obs(np.asarray(idx, dtype=np.int64))
             return self._obs.copy()
-        # A copy of each env's blank row (numpy's memcpy) and only the set bins written by the
-        # kernel: at 1024 envs ~3x faster than numba's row loops writing whole rows, and than
-        # updating a kept buffer's bins in place plus a copy (benchmarks/bench_vector.py).
-        obs = self._blank.copy()
+        obs = np.empty_like(self._blank)  # the kernel writes each env's blank row, then its set bins
         self._run(self._none["no_push"], self._none["alpha"], obs=obs)
         return obs
 
-    def _check_actions(self, actions: Any) -> np.ndarray:
-        """The base's check (``action_space.contains`` after conversion to its dtype), with the
-        bounds read as two reductions: ``Box.contains`` costs 30 us at 1024 envs."""
+    def _as_actions(self, actions: Any) -> np.ndarray:
+        """``actions`` in the batched action space's dtype and shape (bounds unchecked)."""
         space = self.action_space
         try:
             arr = np.asarray(actions, dtype=space.dtype)
         except (TypeError, ValueError, OverflowError):
             arr = None
-        if arr is not None and arr.shape == space.shape and arr.size:
-            lo, hi = arr.min(), arr.max()  # NaN fails both tests below
-            if self._discrete and 0 <= lo and hi < self._ref.n_angles:
-                return arr
-            if not self._discrete and -1.0 <= lo and hi <= 1.0:
-                return arr
-        raise ValueError(f"actions: expected an element of {space}, got {actions!r}")
+        if arr is None or arr.shape != space.shape:
+            raise ValueError(f"actions: expected an element of {space}, got {actions!r}")
+        return arr
+
+    def _check_actions(self, actions: Any) -> np.ndarray:
+        """The base's check, the bounds in one compiled loop (``Box.contains``: 30 us at 1024 envs)."""
+        arr = self._as_actions(actions)
+        if not actions_ok(arr.reshape(-1), self._kernel_angles):
+            raise ValueError(f"actions: expected an element of {self.action_space}, got {actions!r}")
+        return arr
 
     def _infos(self) -> dict:
         return self._run(self._none["no_push"], self._none["alpha"], infos=True)
@@ -439,4 +438,12 @@ class PushOrientVectorEnv(ArrayVectorEnv):
 
     def close_extras(self, **kwargs) -> None:
         super().close_extras(**kwargs)
+        if self._spin is not None:
+            self._spin.close()
+            self._spin = None
         self._ref.close()
+
+    def __getstate__(self) -> dict:
+        state = super().__getstate__()
+        state["_spin"] = None  # threads and the typed slot do not pickle: a copy builds its own
+        return state

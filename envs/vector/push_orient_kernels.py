@@ -5,9 +5,14 @@ The arithmetic is the single env's, operation for operation (``TransferFunction.
 ``Belief.orientation_list``), so the vector env's floats equal the reference's bit for bit;
 the test of ``envs.vector.push_orient`` compares them step by step.
 
-The part models live in rows of padded tables (``PartTables``): row ``m`` holds one
-``PartModel``'s transfer function. The belief of env ``e`` is a boolean row over the stable
-points of its part (``bel[e, j]``: ``alpha[e] + pi - stable[j]`` is possible), or ``full[e]``.
+The part models live in rows of padded tables (``envs.vector.part_tables.PartTables``): row
+``m`` holds one ``PartModel``'s transfer function. The belief of env ``e`` is a boolean row
+over the stable points of its part (``bel[e, j]``: ``alpha[e] + pi - stable[j]`` is possible),
+or ``full[e]``.
+
+``step_kernel(lo, hi, ...)`` steps a chunk of envs; ``next_step`` and ``finish_steps`` (a
+step), ``run_steps`` (the other passes) and ``serve_steps`` (the workers' loop) run it over
+the chunks of an ``envs.vector.spin.SpinPool``.
 """
 
 from __future__ import annotations
@@ -20,7 +25,9 @@ from envs.angles import TWO_PI
 from envs.jit import njit
 from envs.transfer import ORIENTATION_TOL
 
-__all__ = ["step_kernel", "candidate_rows", "useful_pushes"]
+from .spin import await_step, claim, done, publish, wait
+
+__all__ = ["step_kernel", "serve_steps", "run_steps", "finish_steps", "actions_ok", "next_step", "candidate_rows", "useful_pushes"]
 
 
 @njit
@@ -101,20 +108,23 @@ def _oriented(bel, e, M, n, stable, m, a, T):
 
 
 @njit
-def step_kernel(lo, hi, push, alpha, again_idx, elapsed, max_steps, rows, theta, alpha_prev, full, bel, pushes, term,
+def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_steps, rows, theta, alpha_prev, full, bel, pushes, term,
                 uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg,
-                flags, reward, terminated, truncated, autoreset, obs, infos, orientation, belief, period,
+                flags, reward, terminated, truncated, autoreset, blank, obs, infos, orientation, belief, period,
                 pushes_out, success, optimal_out, goldberg_out, alpha_out, pushed):
     """Envs ``lo:hi`` in one pass, each section on when its switch says so:
 
     1. the envs in ``again_idx`` (part and orientation already drawn) start their episode;
     2. every env ``e`` with ``push[e]`` is pushed along ``alpha[e]``: orientation, belief,
-       count and termination (``envs.push_orient.PushOrientEnv.step``);
+       count and termination (``envs.push_orient.PushOrientEnv.step``); with ``actions`` (not
+       empty), every env not in ``autoreset``, along ``TWO_PI * a / n_angles`` (``n_angles >
+       0``, discrete) or ``pi * a`` for its action ``a``;
     3. ``flags``: ``ArrayVectorEnv.step``'s ``"next_step"`` bookkeeping: a pushed env gets
        reward -1, its step counted and truncation at ``max_steps`` (< 0: never); an env of
        ``again_idx`` reward 0 and flags False; ``autoreset`` becomes terminated or truncated;
-    4. ``obs`` (not empty): the set bins of ``Belief.mask`` into ``obs[e, :n_bins]``, which
-       must be zero (a full belief: every bin);
+    4. ``obs`` (not empty): row ``e`` of ``blank`` (each env's potential after a zero mask;
+       row 0 for all if it has one row: a row read from the cache instead of 590 kB at 1024
+       envs), then the set bins of ``Belief.mask`` into ``obs[e, :n_bins]`` (a full belief: every bin);
     5. ``infos``: ``info["belief"]`` (``Belief.orientation_list`` sorted, NaN-padded; all NaN
        for the whole circle) and the per-part and per-push infos.
 
@@ -141,8 +151,14 @@ def step_kernel(lo, hi, push, alpha, again_idx, elapsed, max_steps, rows, theta,
     for e in range(lo, hi):
         m = rows[e]
         M = Ms[m]
-        if push[e]:
-            al = alpha[e]
+        given = actions.shape[0] > 0
+        if (not autoreset[e]) if given else push[e]:
+            if not given:
+                al = alpha[e]
+            elif n_angles > 0:
+                al = TWO_PI * actions[e] / n_angles
+            else:
+                al = math.pi * np.float64(actions[e])
             T = periods[m]
             n = ns[m]
             # TransferFunction.apply -> scalar: theta' = alpha + pi - F(alpha + pi - theta)
@@ -195,23 +211,11 @@ def step_kernel(lo, hi, push, alpha, again_idx, elapsed, max_steps, rows, theta,
             truncated[e] = False
         if flags:
             autoreset[e] = terminated[e] or truncated[e]
+        # the possible orientations a - stable[j], once for the bins and info["belief"]: in the
+        # order of falling j they rise but for one wrap (at w)
         a = alpha_prev[e] + math.pi
-        if n_bins:
-            if full[e]:
-                for b in range(n_bins):
-                    obs[e, b] = 1.0
-            else:
-                for j in range(M):
-                    if bel[e, j]:
-                        obs[e, _bin(_mod_2pi(a - stable[m, j]), scale, n_bins)] = 1.0
-        if not infos:
-            continue
-        # info["belief"]: the row filled with NaN first (3x faster than padding after the values);
-        # a - stable[j] grows as j falls, so in that order the values rise but for one wrap
-        for i in range(width):
-            belief[e, i] = np.nan
-        if not full[e]:
-            kk, w = 0, 0
+        kk, w = 0, 0
+        if not full[e] and (n_bins or infos):
             for j in range(M - 1, -1, -1):
                 if bel[e, j]:
                     o = _mod_2pi(a - stable[m, j])
@@ -219,14 +223,29 @@ def step_kernel(lo, hi, push, alpha, again_idx, elapsed, max_steps, rows, theta,
                         w = kk
                     tmp[kk] = o
                     kk += 1
-            # rotated at the wrap, the row is sorted (checked: rounding could leave a tie unsorted)
+        if n_bins:
+            r = e if blank.shape[0] > 1 else 0
+            for i in range(obs.shape[1]):
+                obs[e, i] = blank[r, i]
+            if full[e]:
+                for b in range(n_bins):
+                    obs[e, b] = 1.0
+            for i in range(kk):
+                obs[e, _bin(tmp[i], scale, n_bins)] = 1.0
+        if not infos:
+            continue
+        # info["belief"]: the row filled with NaN first (3x faster than padding after the values),
+        # then the orientations rotated at the wrap: sorted (checked: rounding could leave a tie unsorted)
+        for i in range(width):
+            belief[e, i] = np.nan
+        if kk:
             for i in range(kk):
                 belief[e, i] = tmp[w + i] if w + i < kk else tmp[w + i - kk]
             for i in range(1, kk):
                 if belief[e, i] < belief[e, i - 1]:
                     _insertion_sort(belief, e, kk)
                     break
-            if kk and belief[e, kk - 1] >= TWO_PI:  # float % can round a tiny negative up to 2*pi
+            if belief[e, kk - 1] >= TWO_PI:  # float % can round a tiny negative up to 2*pi
                 for i in range(kk):
                     if belief[e, i] >= TWO_PI:
                         belief[e, i] = 0.0
@@ -251,6 +270,99 @@ def _insertion_sort(a, r, k):
             a[r, j + 1] = a[r, j]
             j -= 1
         a[r, j + 1] = x
+
+
+@njit
+def serve_steps(ctrl, w, slot, spins):
+    """``SpinPool`` worker ``w``'s loop (``envs.vector.spin``): the chunks of each step it
+    sees, until it parks or stops (the answer of ``await_step``)."""
+    seen = -1
+    while True:
+        go = await_step(ctrl, w, seen, spins)
+        if go < 0:
+            return go
+        seen = go
+        while True:
+            lo, hi = claim(ctrl)
+            if lo >= hi:
+                break
+            step_kernel(lo, hi, *slot[0])  # read after the claim: then it is this step's
+            done(ctrl)
+
+
+@njit
+def run_steps(ctrl, slot, args):
+    """``step_kernel(lo, hi, *args)`` over the chunks of ``ctrl``, with the ``SpinPool``'s
+    workers (``envs.vector.spin``); False if a worker stopped mid-step."""
+    publish(ctrl, slot, args)
+    return finish_steps(ctrl, slot)
+
+
+@njit
+def finish_steps(ctrl, slot):
+    """The chunks still free of the step ``slot`` holds, on this thread; then ``wait``."""
+    args = slot[0]
+    while True:
+        lo, hi = claim(ctrl)
+        if lo >= hi:
+            return wait(ctrl)
+        step_kernel(lo, hi, *args)
+        done(ctrl)
+
+
+@njit
+def actions_ok(actions, n_angles):
+    """Whether every action is in the action space: grid indices ``0 <= a < n_angles``
+    (``n_angles > 0``, discrete) or directions in ``[-1, 1]`` (NaN is not)."""
+    for a in actions:
+        if not ((0 <= a < n_angles) if n_angles > 0 else (-1.0 <= a <= 1.0)):
+            return False
+    return True
+
+
+@njit
+def next_step(ctrl, slot, actions, n_angles, again, uniforms, cursor, max_steps, rows, theta, alpha_prev, full, bel,
+              pushes, term, elapsed, autoreset, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal,
+              goldberg, blank, width, none_b, none_f):
+    """Open a whole ``"next_step"`` step with the belief observation, published to the
+    workers: ``step_kernel`` with every section on, the actions read in it.
+
+    Checked first: an action outside the space (``actions_ok``) returns ``ok`` False with
+    nothing changed. With ``again`` empty, the envs in ``autoreset`` (ended at the last step)
+    start an episode of the fixed part (row 0) at the orientations ``uniforms[cursor[0]:]``,
+    in order (``np_random.uniform(0, TWO_PI)`` drawn beforehand: the same numbers as drawing
+    them now); else ``again`` lists them, their starts drawn. Returns ``(ok, obs, reward,
+    terminated, truncated, orientation, belief, period, pushes, success, optimal, goldberg,
+    alpha, pushed)``, written once ``finish_steps`` returns: the caller's Python in between,
+    and the boxing of these arrays, overlap the workers' chunks."""
+    n = rows.shape[0]
+    ok = actions_ok(actions, n_angles)
+    if ok and again.shape[0] == 0:
+        again = np.empty(n, dtype=np.int64)
+        k, c = 0, cursor[0]
+        for e in range(n):
+            if autoreset[e]:
+                again[k] = e
+                rows[e] = 0
+                theta[e] = uniforms[c + k]
+                k += 1
+        cursor[0] = c + k
+        again = again[:k]
+    m = n if ok else 0
+    obs = np.empty((m, blank.shape[1]), dtype=np.float32)
+    reward, terminated, truncated = np.empty(m), np.empty(m, dtype=np.bool_), np.empty(m, dtype=np.bool_)
+    orientation, belief, period = np.empty(m), np.empty((m, width)), np.empty(m)
+    pushes_out, success = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.bool_)
+    optimal_out, goldberg_out = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
+    alpha_out, pushed = np.empty(m), np.empty(m, dtype=np.bool_)
+    if ok:
+        on = n >= 0  # a bool, not a literal: the tuple's type is the slot's
+        publish(ctrl, slot, (none_b, none_f, actions, n_angles, again, elapsed, max_steps, rows, theta, alpha_prev,
+                             full, bel, pushes, term, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal,
+                             goldberg, on, reward, terminated, truncated, autoreset, blank, obs, on, orientation,
+                             belief, period, pushes_out, success, optimal_out, goldberg_out, alpha_out, pushed))
+    return (ok, obs, reward, terminated, truncated, orientation, belief, period, pushes_out, success, optimal_out,
+            goldberg_out, alpha_out, pushed)
 
 
 @njit
