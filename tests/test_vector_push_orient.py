@@ -347,3 +347,36 @@ def test_fused_step_refuses_bad_actions_and_changes_nothing(action_type):
                 pair[0].step(bad)
         outs = [vec.step(a) for vec in pair]
         _assert_same_outputs(*outs)
+
+
+def test_spin_pool_shares_only_where_it_is_faster(monkeypatch):
+    """``SpinPool.begin``/``end``: a period's last ``PROBE`` steps run the other way, and the
+    faster way (by the medians) holds for the next period, in both directions."""
+    from envs.jit import HAVE_NUMBA
+    from envs.vector import spin
+
+    if not HAVE_NUMBA:
+        pytest.skip("no workers without numba")
+    vec = PushOrientVectorEnv(num_envs=300, num_threads=2)
+    vec.reset(seed=0)
+    pool = vec._spin
+    clock = [0.0]
+    monkeypatch.setattr(spin.time, "perf_counter", lambda: clock[0])
+
+    def period(shared_s, alone_s):
+        ways = []
+        for _ in range(pool.PERIOD):
+            pool.begin()
+            ways.append(bool(pool.ctrl[spin.SHARE]))
+            clock[0] += shared_s if ways[-1] else alone_s
+            pool.end()
+        return ways
+
+    ways = period(2.0, 1.0)  # sharing is slower: its probe (solo) wins
+    assert all(ways[:-pool.PROBE]) and not any(ways[-pool.PROBE:])
+    assert not pool._share
+    ways = period(2.0, 1.0)  # alone now, probing sharing at the end, which stays slower
+    assert not any(ways[:-pool.PROBE]) and all(ways[-pool.PROBE:]) and not pool._share
+    period(1.0, 2.0)  # the machine frees a core: the probe wins, sharing again
+    assert pool._share
+    vec.close()

@@ -291,7 +291,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         if not (self._fused and self._ready):
             return super().step(actions)
         pool = self._spin_pool()
-        pool.wake()  # a parked worker wakes while the actions are checked and the starts drawn
+        pool.begin()  # a parked worker wakes while the actions are checked and the starts drawn
         t, n = self._tables, self.num_envs
         if self._random or self._blank_stale:  # parts from the pool, template rows: drawn here
             actions = self._check_actions(actions)
@@ -313,6 +313,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         info = self._info(out)  # while the workers take chunks
         if not finish_steps(pool.ctrl, pool.slot):
             raise RuntimeError("step: a SpinPool worker thread stopped in the middle of a step")
+        pool.end()
         return obs, reward, terminated, truncated, info
 
     def _blank_rows(self) -> np.ndarray:

@@ -148,7 +148,9 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
             pushes[e] = 0
             term[e] = False
             elapsed[e] = 0
-    for e in range(lo, hi):
+    # an unsigned env index: its rows are read without the negative-index test a signed one
+    # costs at every access (the step 6-10% faster, A/B in one process; the same answers)
+    for e in range(np.uint64(lo), np.uint64(hi)):
         m = rows[e]
         M = Ms[m]
         given = actions.shape[0] > 0
@@ -224,7 +226,7 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
                     tmp[kk] = o
                     kk += 1
         if n_bins:
-            r = e if blank.shape[0] > 1 else 0
+            r = e if blank.shape[0] > 1 else np.uint64(0)
             for i in range(obs.shape[1]):
                 obs[e, i] = blank[r, i]
             if full[e]:

@@ -36,6 +36,7 @@ Without numba (``ENVS_NO_NUMBA=1``) the same functions run interpreted, on the c
 
 from __future__ import annotations
 
+import math
 import os
 import platform
 import threading
@@ -46,11 +47,12 @@ import numpy as np
 
 from ..jit import HAVE_NUMBA, njit
 
-__all__ = ["SpinPool", "publish", "claim", "done", "wait", "await_step", "new_slot", "PARKED", "STOPPED"]
+__all__ = ["SpinPool", "publish", "claim", "done", "wait", "await_step", "new_slot", "PARKED", "STOPPED",
+           "SHARE"]
 
 _LINE = 8  # int64 cells per 64-byte cache line
-GO, NEXT, DONE, COUNT, SIZE, N, STOP = (_LINE * k for k in range(7))
-_STATE = 7 * _LINE  # worker w's state: _STATE + _LINE * w
+GO, NEXT, DONE, COUNT, SIZE, N, STOP, SHARE = (_LINE * k for k in range(8))
+_STATE = 8 * _LINE  # worker w's state: _STATE + _LINE * w
 SPINNING, WAKING = 0, 2
 PARKED, STOPPED = -2, -1  # await_step's answers besides a step number (>= 0)
 #: A caller waits at most this many pauses (seconds on any machine) for a chunk a worker took.
@@ -139,11 +141,13 @@ else:  # pragma: no cover - interpreted: one thread, plain reads and writes
 
 @njit
 def publish(ctrl, slot, args) -> None:
-    """Open a step: ``args`` in ``slot``, every chunk free, ``GO`` bumped."""
+    """Open a step: ``args`` in ``slot``, every chunk free, ``GO`` bumped (the workers called)
+    unless ``SHARE`` is 0 (:meth:`SpinPool.begin`)."""
     slot[0] = args
     atomic_store(ctrl, DONE, 0)
     atomic_store(ctrl, NEXT, 0)
-    atomic_add(ctrl, GO, 1)
+    if ctrl[SHARE]:
+        atomic_add(ctrl, GO, 1)
 
 
 @njit
@@ -232,6 +236,9 @@ class SpinPool:
     Threads start on the first :meth:`wake` (and again in a forked child); :meth:`close`, or
     the pool's collection, stops them."""
 
+    #: ``begin``'s probes: every PERIOD steps the last PROBE run the other way (sharing or not)
+    PERIOD, PROBE, PROBE_SKIP = 256, 16, 4
+
     def __init__(self, num_envs: int, workers: int, serve, example_args: tuple, chunks_per_thread: int = 8,
                  spin_s: float = 2e-4):
         self.workers = workers if HAVE_NUMBA else 0
@@ -241,6 +248,8 @@ class SpinPool:
         self.ctrl[COUNT], self.ctrl[SIZE], self.ctrl[N] = -(-num_envs // size), size, num_envs
         self.slot = new_slot(example_args)
         self.spin_s = spin_s
+        self.ctrl[SHARE] = 1
+        self._share, self._steps, self._t0, self._times = True, 0, 0.0, ([], [])  # begin() and end()
         self._pid = None
         self.threads: list[threading.Thread] = []
         self._wakes: list = []
@@ -262,12 +271,50 @@ class SpinPool:
         self._finalizer = weakref.finalize(self, _stop, self.ctrl, self._wakes, threads)
         self._pid = os.getpid()
 
+    def begin(self) -> None:
+        """Before a step (``end`` after it): whether its chunks go to the workers (``SHARE``).
+
+        Sharing pays only where the workers' cores are free: on a host that time-slices this
+        machine's cores among others (measured here: two compute threads then ran at half
+        speed), the spinning worker takes time from the caller and a step took 1.2x as long as
+        alone. So every ``PERIOD`` steps the last ``PROBE`` run the other way, and the faster
+        way (the medians of those and of as many steps just before, the first ``PROBE_SKIP``
+        of a probe left out while a parked worker wakes) holds for the next period. Between
+        slow steps (a policy's training), workers park and every step starts by waking one,
+        which the probes catch too."""
+        if not self.workers:
+            return
+        k = self._steps % self.PERIOD
+        self.ctrl[SHARE] = self._share != (k >= self.PERIOD - self.PROBE)
+        self.wake()
+        self._t0 = time.perf_counter()
+
+    def end(self) -> None:
+        """After a step ``begin`` opened: its time recorded, the choice revised at a probe's end."""
+        if not self.workers:
+            return
+        dt, P, Q = time.perf_counter() - self._t0, self.PERIOD, self.PROBE
+        k = self._steps % P
+        if k >= P - Q + self.PROBE_SKIP:
+            self._times[1].append(dt)
+        elif P - 2 * Q + self.PROBE_SKIP <= k < P - Q:
+            self._times[0].append(dt)
+        if k == P - 1:
+            now, other = (float(np.median(t)) if t else math.inf for t in self._times)
+            if other < now:
+                self._share = not self._share
+            self._times = ([], [])
+        self._steps += 1
+
     def wake(self) -> None:
-        """Start the workers (first call, or in a forked child) or unpark the parked ones."""
+        """Start the workers (first call, or in a forked child) or, while steps are shared
+        (``begin``), unpark the parked ones."""
         if not self.workers:
             return
         if self._pid != os.getpid():
             self._start()
+            return
+        if not self.ctrl[SHARE]:
             return
         for w, wake in enumerate(self._wakes):
             i = _STATE + _LINE * w
