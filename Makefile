@@ -4,7 +4,7 @@ VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 
-.PHONY: setup demo test bench train explore clean sweep
+.PHONY: setup demo test bench train explore clean clean-cache sweep
 
 $(PY):
 	$(PYTHON) -m venv $(VENV)
@@ -44,5 +44,10 @@ explore: $(STAMP)
 	@echo "explorer: http://127.0.0.1:8050/"
 	SDL_VIDEODRIVER=dummy MPLBACKEND=Agg $(PY) -m baselines.explore --host 127.0.0.1 --port 8050
 
-clean:
+# numba's on-disk cache keys a kernel by its own file: after editing a kernel that others in
+# other files call (envs/vector/spin.py, envs/lidar.py), `make clean-cache` drops the stale ones
+clean-cache:
+	find envs baselines -name '*.nbi' -delete -o -name '*.nbc' -delete
+
+clean: clean-cache
 	rm -rf $(VENV) results build *.egg-info
