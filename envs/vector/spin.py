@@ -1,10 +1,10 @@
 """Chunks of a compiled kernel's envs, shared with worker threads that wait by spinning.
 
-:meth:`ArrayVectorEnv.run_blocks` hands a block to a pool thread blocked on a lock, and waking
-it costs 45-140 us on a 2-core virtual machine: more than half of a whole ``PushOrient-v0``
-step at 1024 envs, so that two threads were slower than one. A :class:`SpinPool`'s workers
-wait inside compiled code instead (the GIL released), reading a shared counter with a pause
-instruction between reads: a hand-over costs about 0.1 us (measured: 82 ns for a round trip).
+A pool thread blocked on a lock (``ArrayVectorEnv.run_blocks``) takes 45-140 us to wake on a 2-core
+virtual machine: more than half of a whole ``PushOrient-v0`` step at 1024 envs, so that two
+threads were slower than one. A :class:`SpinPool`'s workers wait inside compiled code instead
+(the GIL released), reading a shared counter with a pause instruction between reads: a
+hand-over costs about 0.1 us (measured: 82 ns for a round trip).
 
 The protocol, on ``int64`` cells of ``ctrl`` (each on its own cache line, read and written
 with the atomic operations below):
@@ -25,11 +25,13 @@ A worker reads ``slot`` only after it took a chunk number below the count: the c
 finish, and put the next step's arguments there, before that chunk is done. So a worker that
 is late, parked, or absent (a forked child has no threads) never blocks a step: the caller
 takes the chunks left. The answers do not depend on which thread ran a chunk, since each env
-writes only its own rows. A worker that finds no work for ``spin_s`` seconds (0.2 ms) parks on
-a semaphore, so that it does not take a core from a policy's training between rollouts (as
-OpenMP runtimes spin, then sleep); ``wake()``, which a step calls first, unblocks it while
-the step's Python runs. Where processes share the cores (several such envs in subprocesses, Ray
-runners), spinning takes time from the others: pass ``num_threads=1`` there.
+writes only its own rows. A worker that finds no work for ``spin_s`` seconds (0.2 ms) parks,
+so that it does not take a core from a policy's training between rollouts (as OpenMP runtimes
+spin, then sleep): on Linux asleep in a futex inside its compiled loop, elsewhere on a
+semaphore in Python. ``wake()``, which a step calls first, wakes it while the step's Python
+runs; from the futex it needs no GIL, where a thread woken from a Python lock waited for the
+caller's next release of the GIL. Where processes share the cores (several such envs in
+subprocesses, Ray runners), spinning takes time from the others: pass ``num_threads=1`` there.
 
 Without numba (``ENVS_NO_NUMBA=1``) the same functions run interpreted, on the caller alone.
 """
@@ -39,6 +41,7 @@ from __future__ import annotations
 import math
 import os
 import platform
+import sys
 import threading
 import time
 import weakref
@@ -55,6 +58,7 @@ GO, NEXT, DONE, COUNT, SIZE, N, STOP, SHARE = (_LINE * k for k in range(8))
 _STATE = 8 * _LINE  # worker w's state: _STATE + _LINE * w
 SPINNING, WAKING = 0, 2
 PARKED, STOPPED = -2, -1  # await_step's answers besides a step number (>= 0)
+_FUTEX_WAIT, _FUTEX_WAKE = 128, 129  # FUTEX_WAIT_PRIVATE, FUTEX_WAKE_PRIVATE
 #: A caller waits at most this many pauses (seconds on any machine) for a chunk a worker took.
 _STUCK = 1 << 34
 
@@ -111,6 +115,27 @@ if HAVE_NUMBA:
             return c.get_dummy_value()
         return types.void(), codegen
 
+    # Linux's futex(2) through libc's syscall(): a parked worker sleeps in the kernel, still inside
+    # compiled code, so that waking it needs no GIL (a worker blocked on a Python lock, once woken,
+    # waits for the caller's Python to release the GIL)
+    _SYS_FUTEX = {"x86_64": 202, "amd64": 202, "aarch64": 98, "arm64": 98}.get(platform.machine().lower(), 0) \
+        if sys.platform.startswith("linux") and sys.byteorder == "little" else 0
+
+    @intrinsic
+    def _futex(typingctx, arr, i, op, value):
+        """``syscall(SYS_futex, &arr[i], op, value, 0, 0)`` on the low 32 bits of ``arr[i]``."""
+        if not (_int64_cells(arr) and isinstance(i, types.Integer)):
+            return None
+
+        def codegen(c, b, s, a):
+            i64 = ir.IntType(64)
+            fn = cgutils.get_or_insert_function(b.module, ir.FunctionType(i64, [i64] * 6), "syscall")
+            addr = b.ptrtoint(_cell(c, b, s, a), i64)
+            op_, v = c.cast(b, a[2], s.args[2], types.int64), c.cast(b, a[3], s.args[3], types.int64)
+            zero = ir.Constant(i64, 0)
+            return b.call(fn, [ir.Constant(i64, _SYS_FUTEX), addr, op_, v, zero, zero])
+        return types.int64(arr, i, op, value), codegen
+
     from numba.typed import List as _List
 
     @njit
@@ -134,6 +159,11 @@ else:  # pragma: no cover - interpreted: one thread, plain reads and writes
 
     def cpu_relax():
         pass
+
+    _SYS_FUTEX = 0
+
+    def _futex(arr, i, op, value):
+        return 0
 
     def new_slot(args):
         return [args]
@@ -182,18 +212,36 @@ def wait(ctrl) -> bool:
 @njit
 def await_step(ctrl, w, seen, spins):
     """Worker ``w``'s wait for a step after ``seen`` (``GO``'s value; -1: none yet): the new
-    ``GO``, or ``STOPPED``, or ``PARKED`` after ``spins`` pauses without one (its state set so)."""
+    ``GO``, or ``STOPPED``. After ``spins`` pauses without one it parks (state ``PARKED``): on
+    Linux asleep in a futex until :meth:`SpinPool.wake`, then spinning again; elsewhere it
+    returns ``PARKED`` (the thread then waits on its semaphore)."""
     state = _STATE + _LINE * w
     atomic_store(ctrl, state, SPINNING)
-    for _ in range(spins):
+    k = 0
+    while True:
         if atomic_load(ctrl, STOP):
             return STOPPED
         go = atomic_load(ctrl, GO)
         if go != seen:
             return go
-        cpu_relax()
-    atomic_store(ctrl, state, PARKED)
-    return PARKED
+        k += 1
+        if k <= spins:
+            cpu_relax()
+            continue
+        atomic_store(ctrl, state, PARKED)
+        if _SYS_FUTEX == 0:
+            return PARKED
+        # asleep unless a step or a stop came after the last look (wake() stores WAKING first,
+        # so a wake between this look and the sleep makes the sleep return at once)
+        if atomic_load(ctrl, GO) == seen and not atomic_load(ctrl, STOP):
+            _futex(ctrl, state, _FUTEX_WAIT, PARKED)
+        atomic_store(ctrl, state, SPINNING)
+        k = 0
+
+
+@njit
+def _futex_wake(ctrl, i):
+    return _futex(ctrl, i, _FUTEX_WAKE, 1)
 
 
 @njit
@@ -222,10 +270,19 @@ def _worker(serve, ctrl, w, slot, spins, wake):
 
 def _stop(ctrl, wakes, threads) -> None:
     ctrl[STOP] = 1
-    for wake in wakes:
-        wake.release()
+    for w, wake in enumerate(wakes):
+        _unpark(ctrl, _STATE + _LINE * w, wake)
     for t in threads:
         t.join()
+
+
+def _unpark(ctrl, i: int, wake) -> None:
+    """Wake worker state cell ``i``'s thread: asleep in its futex or blocked on ``wake``."""
+    ctrl[i] = WAKING  # the worker sets SPINNING when it runs again
+    if _SYS_FUTEX:
+        _futex_wake(ctrl, i)
+    else:
+        wake.release()
 
 
 class SpinPool:
@@ -246,6 +303,7 @@ class SpinPool:
         self.ctrl = np.zeros(_STATE + _LINE * max(1, self.workers), dtype=np.int64)
         size = num_envs if not self.workers else max(1, -(-num_envs // (chunks_per_thread * (self.workers + 1))))
         self.ctrl[COUNT], self.ctrl[SIZE], self.ctrl[N] = -(-num_envs // size), size, num_envs
+        self.ctrl[NEXT] = self.ctrl[DONE] = self.ctrl[COUNT]  # no chunk free before the first publish
         self.slot = new_slot(example_args)
         self.spin_s = spin_s
         self.ctrl[SHARE] = 1
@@ -319,8 +377,7 @@ class SpinPool:
         for w, wake in enumerate(self._wakes):
             i = _STATE + _LINE * w
             if self.ctrl[i] == PARKED:
-                self.ctrl[i] = WAKING  # released once: the worker sets SPINNING when it runs again
-                wake.release()
+                _unpark(self.ctrl, i, wake)
 
     def close(self) -> None:
         """Stop and join the workers (idempotent)."""
