@@ -287,7 +287,7 @@ def test_spin_workers_share_the_step_and_park_when_idle():
     ref = _rollout(PushOrientVectorEnv(num_envs=n, num_threads=1), acts)
     vec = PushOrientVectorEnv(num_envs=n, num_threads=2)
     pool = vec._spin_pool()
-    assert pool.ctrl[spin.COUNT] > 1 and pool.workers == (1 if HAVE_NUMBA else 0)
+    assert pool.workers == (1 if HAVE_NUMBA else 0) and (pool.ctrl[spin.COUNT] > 1) == HAVE_NUMBA
     out = _rollout(vec, acts[:10])
     if HAVE_NUMBA:
         deadline = time.monotonic() + 5.0
