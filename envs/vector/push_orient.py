@@ -334,8 +334,8 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         out = ((np.empty(n), np.empty((n, t.width)), np.empty(n), np.empty(n, np.int64), np.empty(n, dtype=bool),
                 np.empty(n, np.int64), np.empty(n, np.int64), np.empty(n), np.empty(n, dtype=bool)) if infos
                else (f, none["float_rows"], f, i, b, i, i, f, b))
-        return (push, alpha, none["actions"], self._kernel_angles, i if again is None else np.asarray(again, dtype=np.int64),
-                self._elapsed,
+        again = i if again is None else np.asarray(again, dtype=np.int64)
+        return (push, alpha, none["actions"], self._kernel_angles, again, self._elapsed,
                 -1 if self.max_episode_steps is None else self.max_episode_steps, self._rows, self._theta,
                 self._alpha, self._full, self._bel, self._pushes, self._term, t.uf, t.Ms, t.cs, t.stable, t.us,
                 t.ns, t.svs, t.periods, t.separated, t.optimal, t.goldberg, flags is not None,

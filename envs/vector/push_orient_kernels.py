@@ -27,7 +27,8 @@ from envs.transfer import ORIENTATION_TOL
 
 from .spin import await_step, claim, done, publish, wait
 
-__all__ = ["step_kernel", "serve_steps", "run_steps", "finish_steps", "actions_ok", "next_step", "candidate_rows", "useful_pushes"]
+__all__ = ["step_kernel", "serve_steps", "run_steps", "finish_steps", "actions_ok", "next_step", "candidate_rows",
+           "useful_pushes"]
 
 
 @njit
@@ -108,9 +109,8 @@ def _oriented(bel, e, M, n, stable, m, a, T):
 
 
 @njit
-def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_steps, rows, theta, alpha_prev, full, bel, pushes, term,
-                uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg,
-                flags, reward, terminated, truncated, autoreset, blank, obs, infos, orientation, belief, period,
+def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_steps, rows, theta, alpha_prev, full,
+                bel, pushes, term, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg, flags, reward, terminated, truncated, autoreset, blank, obs, infos, orientation, belief, period,
                 pushes_out, success, optimal_out, goldberg_out, alpha_out, pushed):
     """Envs ``lo:hi`` in one pass, each section on when its switch says so:
 
