@@ -32,6 +32,22 @@ def _run(ctrl, slot, args):
 
 
 @njit
+def _publish(ctrl, slot, args):
+    spin.publish(ctrl, slot, args)
+
+
+def _worker_alone(pool, args, timeout_s=10.0):
+    """Publish a step and take no chunk here: the workers must run all of them (woken again
+    after the publish, as a step does: one that parked since ``begin`` sleeps through it)."""
+    _publish(pool.ctrl, pool.slot, args)
+    pool.wake()
+    deadline = time.monotonic() + timeout_s
+    while pool.ctrl[spin.DONE] < pool.ctrl[spin.COUNT] and time.monotonic() < deadline:
+        time.sleep(0.001)
+    return pool.ctrl[spin.DONE] == pool.ctrl[spin.COUNT]
+
+
+@njit
 def _serve(ctrl, w, slot, spins):
     seen = -1
     while True:
@@ -68,8 +84,10 @@ def test_every_env_once_a_step_and_nothing_before_the_first():
         assert (hits == step).all()
         if step % 50 == 0:
             time.sleep(rng.uniform(0, 0.01))  # now and then long enough for the worker to park
-    if HAVE_NUMBA:
-        assert 0 < by_worker[0] < 200 * n  # the worker took some chunks, the caller the others
+    if HAVE_NUMBA:  # the worker runs chunks: a step whose caller takes none
+        pool.begin()
+        assert _worker_alone(pool, (hits, by_worker))
+        assert (hits == 201).all() and by_worker[0] >= n
     pool.close()
     assert not any(t.is_alive() for t in pool.threads)
     pool.close()
@@ -85,12 +103,14 @@ def test_an_idle_worker_parks_and_a_step_wakes_it():
     while pool.ctrl[state] != spin.PARKED and time.monotonic() < deadline:
         time.sleep(0.01)
     assert pool.ctrl[state] == spin.PARKED
-    before = by_worker[0]
-    for _ in range(2000):  # woken by the first begin(), then spinning between these steps
+    pool.begin()  # wakes it: it must take every chunk of a step whose caller takes none
+    assert _worker_alone(pool, (hits, by_worker))
+    assert (hits == 1).all() and by_worker[0] == n
+    for step in range(2, 200):
         pool.begin()
         assert _run(pool.ctrl, pool.slot, (hits, by_worker))
         pool.end()
-    assert (hits == 2000).all() and by_worker[0] > before
+        assert (hits == step).all()
     pool.close()
 
 

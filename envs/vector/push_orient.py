@@ -149,8 +149,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         self._spin: SpinPool | None = None  # built on first use (threads do not pickle)
         self._none["actions"] = np.zeros(0, dtype=self.action_space.dtype)
         self._kernel_angles = ref.n_angles if self._discrete else 0  # the kernels' switch: > 0 discrete
-        # the fixed part's next start orientations, drawn from np_random ahead (``_draw_ahead``)
-        self._uniforms, self._cursor = np.zeros(0), np.zeros(1, dtype=np.int64)
+        self._uniforms, self._cursor = np.zeros(0), np.zeros(1, dtype=np.int64)  # see _draw_ahead
 
     # ------------------------------------------------------------------ parts
     def _build(self, vertices, com) -> PartModel:
@@ -310,6 +309,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             self._none["bool"], self._none["float"])
         if not ok:
             raise ValueError(f"actions: expected an element of {self.action_space}, got {actions!r}")
+        pool.wake()  # a worker that parked again since begin() (a long draw of parts) takes chunks too
         info = self._info(out)  # while the workers take chunks
         if not finish_steps(pool.ctrl, pool.slot):
             raise RuntimeError("step: a SpinPool worker thread stopped in the middle of a step")
