@@ -361,7 +361,7 @@ def test_spin_pool_shares_only_where_it_is_faster(monkeypatch):
     vec.reset(seed=0)
     pool = vec._spin
     clock = [0.0]
-    monkeypatch.setattr(spin.time, "perf_counter", lambda: clock[0])
+    monkeypatch.setattr(spin, "_clock", lambda: clock[0])
 
     def period(shared_s, alone_s):
         ways = []

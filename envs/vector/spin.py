@@ -251,6 +251,7 @@ def _pauses(k):
 
 
 _PAUSE_S: list[float] = []
+_clock = time.perf_counter  # SpinPool.begin/end's (a test replaces it)
 
 
 def pause_seconds() -> float:
@@ -345,13 +346,13 @@ class SpinPool:
         k = self._steps % self.PERIOD
         self.ctrl[SHARE] = self._share != (k >= self.PERIOD - self.PROBE)
         self.wake()
-        self._t0 = time.perf_counter()
+        self._t0 = _clock()
 
     def end(self) -> None:
         """After a step ``begin`` opened: its time recorded, the choice revised at a probe's end."""
         if not self.workers:
             return
-        dt, P, Q = time.perf_counter() - self._t0, self.PERIOD, self.PROBE
+        dt, P, Q = _clock() - self._t0, self.PERIOD, self.PROBE
         k = self._steps % P
         if k >= P - Q + self.PROBE_SKIP:
             self._times[1].append(dt)
