@@ -86,8 +86,11 @@ def make_config(args, env_id: str, env_kwargs: dict, mode: str):
 
     n_envs = args.num_envs_per_env_runner
     per_runner = max(args.num_env_runners, 1) * n_envs
+    # each runner gets one CPU (num_cpus_per_env_runner=1): a native vector env on more threads
+    # would spin its workers beside the other runners' (envs.vector.spin)
+    env_config = dict(env_kwargs, num_threads=1) if mode == "vector_entry_point" else dict(env_kwargs)
     return (PPOConfig()
-            .environment(env=f"envs:{env_id}", env_config=dict(env_kwargs))
+            .environment(env=f"envs:{env_id}", env_config=env_config)
             .env_runners(num_env_runners=args.num_env_runners, num_envs_per_env_runner=n_envs,
                          gym_env_vectorize_mode=mode, num_cpus_per_env_runner=1,
                          rollout_fragment_length=max(1, args.train_batch_size // per_runner))
