@@ -18,6 +18,9 @@ Random actions, sampled beforehand; resets included (autoreset). Each figure is 
 ``--repeats`` timings, the one least disturbed by other load on the machine. Then, at 1024
 envs, the steady-state ratio: the median over ``--blocks`` blocks alternating with
 ``CartPoleVectorEnv`` in one process, without resets between blocks (``steady_ratios``).
+Beside them, ``cores``: two threads' compute time over one's (``benchmarks.common.core_scaling``),
+1.0 while both cores are free, up to 2.0 where the host time-slices them: the two-thread rows
+read at that.
 """
 
 from __future__ import annotations
@@ -29,6 +32,7 @@ import gymnasium as gym
 import numpy as np
 
 import envs  # noqa: F401
+from benchmarks.common import core_scaling
 
 SIZES = (1, 64, 1024)
 #: (label, env id, kwargs, target ratio at 1024 envs)
@@ -123,6 +127,8 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(1)
 
     rows = [(label, env_id, kw, target) for label, env_id, kw, target in ENVS if _available(env_id)]
+    print(f"cores: two threads' compute time over one thread's {core_scaling():.2f} "
+          "(1.0: both cores free; up to 2.0 where the host time-slices them)")
     for mode, title in (("vector_entry_point", "native vector envs vs CartPoleVectorEnv"),
                         ("sync", 'make_vec(..., vectorization_mode="sync") vs CartPole-v1 sync')):
         print(f"\n{title} (env steps/s; ratio to CartPole at the same size)")
@@ -167,7 +173,10 @@ def _steady(rows: list, n: int, blocks: int, block_s: float) -> None:
           f"of {block_s} s (median, min-max)")
     for label, env_id, kw, target in rows:
         r = steady_ratios(env_id, kw, n, blocks, block_s)
-        print(f"| {label} | {np.median(r):.2f}x ({min(r):.2f}-{max(r):.2f}) | target >= {target}x |")
+        print(f"| {label} | {np.median(r):.2f}x ({min(r):.2f}-{max(r):.2f}) | target >= {target}x | "
+              f"cores {core_scaling():.2f} |")
+    print("(cores: two threads' compute time over one thread's, measured after each row: 1.0 while both "
+          "cores are free, up to 2.0 where the host time-slices them; the rows on two threads read at that)")
 
 
 def _ppo_rows(n_envs: int, timesteps: int) -> None:

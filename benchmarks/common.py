@@ -7,6 +7,8 @@ import time
 import gymnasium as gym
 import numpy as np
 
+from envs.jit import njit
+
 
 def steps_per_second(env: gym.Env, n_steps: int = 5000, seed: int = 0, actions=None) -> float:
     """Steps per second of ``env`` (through its gym.make wrappers) under random actions,
@@ -41,3 +43,33 @@ def time_call(fn, repeats: int = 5, number: int = 20) -> float:
             fn()
         out.append((time.perf_counter() - t) / number)
     return float(np.median(out))
+
+
+
+@njit
+def _compute_loop(k):
+    s = 0.0
+    for i in range(k):
+        s += np.sin(i * 1e-3)
+    return s
+
+
+def core_scaling(threads: int = 2, repeats: int = 3) -> float:
+    """How much ``threads`` copies of a compiled compute loop, one a thread, slow each other down
+    (their time over one copy's, the best of ``repeats``): about 1.0 while the machine's cores
+    are free, up to ``threads`` where a host time-slices them. Multi-threaded figures measured
+    beside it read at that."""
+    import threading
+
+    _compute_loop(10)
+
+    def run(k: int) -> float:
+        ts = [threading.Thread(target=_compute_loop, args=(2_000_000,)) for _ in range(k)]
+        t = time.perf_counter()
+        for x in ts:
+            x.start()
+        for x in ts:
+            x.join()
+        return time.perf_counter() - t
+
+    return min(run(threads) / run(1) for _ in range(repeats))
