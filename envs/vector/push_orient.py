@@ -328,7 +328,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         return self._spin
 
     def _args(self, push, alpha, again, flags, obs, infos) -> tuple:
-        """``step_kernel``'s arguments after ``lo, hi`` (see ``_run``)."""
+        """``step_kernel``'s arguments after ``lo, hi``; ``next_step`` builds the same tuple (one slot type)."""
         t, n, none = self._tables, self.num_envs, self._none
         f, i, b = none["float"], none["int"], none["bool"]
         out = ((np.empty(n), np.empty((n, t.width)), np.empty(n), np.empty(n, np.int64), np.empty(n, dtype=bool),

@@ -110,7 +110,8 @@ def _oriented(bel, e, M, n, stable, m, a, T):
 
 @njit
 def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_steps, rows, theta, alpha_prev, full,
-                bel, pushes, term, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg, flags, reward, terminated, truncated, autoreset, blank, obs, infos, orientation, belief, period,
+                bel, pushes, term, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg, flags,
+                reward, terminated, truncated, autoreset, blank, obs, infos, orientation, belief, period,
                 pushes_out, success, optimal_out, goldberg_out, alpha_out, pushed):
     """Envs ``lo:hi`` in one pass, each section on when its switch says so:
 
@@ -358,7 +359,7 @@ def next_step(ctrl, slot, actions, n_angles, again, uniforms, cursor, max_steps,
     optimal_out, goldberg_out = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
     alpha_out, pushed = np.empty(m), np.empty(m, dtype=np.bool_)
     if ok:
-        on = n >= 0  # a bool, not a literal: the tuple's type is the slot's
+        on = n >= 0  # a bool, not a literal: the tuple's type is the slot's (PushOrientVectorEnv._args')
         publish(ctrl, slot, (none_b, none_f, actions, n_angles, again, elapsed, max_steps, rows, theta, alpha_prev,
                              full, bel, pushes, term, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal,
                              goldberg, on, reward, terminated, truncated, autoreset, blank, obs, on, orientation,
