@@ -242,7 +242,9 @@ def test_a_refreshed_wider_part_widens_the_belief_rows():
     for _ in range(8):
         obs, _, _, _, info = vec.step(np.zeros((3, 1), dtype=np.float32))
     assert vec._tables.width > width
-    assert vec._bel.shape[1] == vec._tables.width == info["belief"].shape[1]
+    assert vec._tables.width == info["belief"].shape[1]
+    assert vec._bel.shape[1] == vec._tables.belief_columns >= vec._tables.width  # whole uint64 words
+    assert vec._bel.shape[1] % 8 == 0
     single = gym.make("PushOrient-v0", part=wide)
     e = int(np.flatnonzero(vec._tables.Ms[vec._rows] >= n)[0])
     single.reset(seed=0, options={"orientation": float(vec._theta[e])})

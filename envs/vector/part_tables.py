@@ -40,6 +40,12 @@ class PartTables:
             setattr(self, name, arr)
         self.width, self.n_width = width, n_width
 
+    @property
+    def belief_columns(self) -> int:
+        """Columns of a belief row over these parts' stable points: ``width`` rounded up to a
+        multiple of 8, so that the kernels read a row as ``uint64`` words, eight points a word."""
+        return -(-self.width // 8) * 8
+
     def write(self, row: int, model: PartModel) -> None:
         F = model.transfer
         M, n = len(F.stable_angles), F.n_per_period

@@ -77,13 +77,12 @@ from ..push_orient import PushOrientEnv
 from .base import ArrayVectorEnv
 from .part_tables import PartTables
 from .push_orient_kernels import (actions_ok, candidate_rows, finish_steps, next_step, run_steps, serve_steps,
-                                  useful_pushes)
+                                  step_alone, useful_pushes)
 from .spin import SpinPool
 
 __all__ = ["PushOrientVectorEnv"]
 
 _SINGLE_KWARGS = tuple(k for k in inspect.signature(PushOrientEnv).parameters)
-_INFO_KEYS = ("orientation", "belief", "period", "pushes", "is_success", "optimal_pushes", "goldberg_pushes", "alpha")
 
 
 class PushOrientVectorEnv(ArrayVectorEnv):
@@ -134,20 +133,19 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         self._theta = np.zeros(n)
         self._alpha = np.zeros(n)
         self._full = np.ones(n, dtype=bool)
-        self._bel = np.zeros((n, self._tables.width), dtype=bool)
+        self._bel = np.zeros((n, self._tables.belief_columns), dtype=bool)
         self._pushes = np.zeros(n, dtype=np.int64)
         self._term = np.zeros(n, dtype=bool)
         self._obs = np.zeros((n, *ref.observation_space.shape), dtype=np.float32)
         self._blank = np.zeros((n, 2 * ref.n_bins), dtype=np.float32)  # each env's potential, a zero mask
         self._blank_stale = True  # a fixed part's blank rows are written once, unless options change parts
         self._fused = self.autoreset_mode == AutoresetMode.NEXT_STEP and self._obs_type != "candidates"
-        # step_kernel's outputs where a section is off (empty, never written), and its arguments
-        # where nothing is pushed
+        # step_kernel's outputs where a section is off (empty, never written), its arguments where nothing is pushed
         self._none = {"float": np.zeros(0), "float_rows": np.zeros((0, 0)), "int": np.zeros(0, np.int64),
                       "bool": np.zeros(0, dtype=bool), "obs": np.zeros((0, 0), dtype=np.float32),
-                      "no_push": np.zeros(n, dtype=bool), "alpha": np.zeros(n)}
+                      "no_push": np.zeros(n, dtype=bool), "alpha": np.zeros(n),
+                      "actions": np.zeros(0, dtype=self.action_space.dtype)}
         self._spin: SpinPool | None = None  # built on first use (threads do not pickle)
-        self._none["actions"] = np.zeros(0, dtype=self.action_space.dtype)
         self._kernel_angles = ref.n_angles if self._discrete else 0  # the kernels' switch: > 0 discrete
         self._uniforms, self._cursor = np.zeros(0), np.zeros(1, dtype=np.int64)  # see _draw_ahead
 
@@ -172,7 +170,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
 
     def _fit_width(self) -> None:
         """Widen the belief rows to the tables' (a part with more stable points arrived)."""
-        grow = self._tables.width - self._bel.shape[1]
+        grow = self._tables.belief_columns - self._bel.shape[1]
         if grow > 0:
             self._bel = np.pad(self._bel, ((0, 0), (0, grow)))
 
@@ -271,9 +269,9 @@ class PushOrientVectorEnv(ArrayVectorEnv):
 
     def _draw_ahead(self, k: int) -> int:
         """The cursor into ``_uniforms`` after making sure ``k`` are left: the fixed part's start
-        orientations, ``np_random.uniform(0, TWO_PI)`` drawn ahead, so that ``next_step`` takes
-        them in compiled code. All of that part's draws come from there, in order: the same
-        numbers as drawing each when needed (a seeded reset empties it)."""
+        orientations, ``np_random.uniform(0, TWO_PI)`` drawn ahead for the compiled step. All of that
+        part's draws come from there, in order: the same numbers as drawing each when needed (a
+        seeded reset empties it)."""
         c = int(self._cursor[0])
         if len(self._uniforms) - c < k:
             more = self.np_random.uniform(0.0, TWO_PI, size=max(k, 4 * self.num_envs, 4096))
@@ -285,8 +283,8 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         self._run(self._none["no_push"], self._none["alpha"], again=idx)  # the kernel's start of an episode
 
     def step(self, actions: Any):
-        """``ArrayVectorEnv.step``; in ``"next_step"`` mode with the belief observation the same
-        answers from ``next_step`` and ``finish_steps`` (the generic step's numpy passes cost more)."""
+        """``ArrayVectorEnv.step``; in ``"next_step"`` mode with the belief observation the same answers
+        from ``step_alone``, or ``next_step`` and ``finish_steps`` where the workers share the step."""
         if not (self._fused and self._ready):
             return super().step(actions)
         pool = self._spin_pool()
@@ -297,21 +295,23 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             again = np.flatnonzero(self._autoreset)
             if again.size:
                 self._draw_starts(again, {})
-        else:  # the fixed part's orientations, from the buffer (next_step checks the actions first)
-            actions = self._as_actions(actions)
-            again = self._none["int"]
+        else:  # the fixed part's orientations, from the buffer (the kernel checks the actions first)
+            actions, again = self._as_actions(actions), self._none["int"]
             self._draw_ahead(n)
-        ok, obs, reward, terminated, truncated, *out = next_step(
-            pool.ctrl, pool.slot, actions.reshape(n), self._kernel_angles, again, self._uniforms, self._cursor,
-            -1 if self.max_episode_steps is None else self.max_episode_steps, self._rows, self._theta, self._alpha,
-            self._full, self._bel, self._pushes, self._term, self._elapsed, self._autoreset, t.uf, t.Ms, t.cs,
-            t.stable, t.us, t.ns, t.svs, t.periods, t.separated, t.optimal, t.goldberg, self._blank_rows(), t.width,
-            self._none["bool"], self._none["float"])
-        if not ok:
+        args = (actions.reshape(n), self._kernel_angles, again, self._uniforms, self._cursor,
+                -1 if self.max_episode_steps is None else self.max_episode_steps, self._rows, self._theta, self._alpha,
+                self._full, self._bel, self._pushes, self._term, self._elapsed, self._autoreset, t.uf, t.Ms, t.cs,
+                t.stable, t.us, t.ns, t.svs, t.periods, t.separated, t.optimal, t.goldberg, self._blank_rows(), t.width,
+                self._none["bool"], self._none["float"])
+        shared = pool.sharing()
+        ok, obs, (reward, orientation, period, alpha), ints, bools, belief = (
+            next_step(pool.ctrl, pool.slot, *args) if shared else step_alone(*args))
+        if not ok:  # nothing changed
             raise ValueError(f"actions: expected an element of {self.action_space}, got {actions!r}")
         pool.wake()  # a worker that parked again since begin() (a long draw of parts) takes chunks too
-        info = self._info(out)  # while the workers take chunks
-        if not finish_steps(pool.ctrl, pool.slot):
+        (terminated, truncated, success, pushed), (pushes, optimal, goldberg) = bools[:4], ints
+        info = self._info(orientation, belief, period, pushes, success, optimal, goldberg, alpha, pushed, bools[4:])
+        if shared and not finish_steps(pool.ctrl, pool.slot):
             raise RuntimeError("step: a SpinPool worker thread stopped in the middle of a step")
         pool.end()
         return obs, reward, terminated, truncated, info
@@ -328,7 +328,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         return self._spin
 
     def _args(self, push, alpha, again, flags, obs, infos) -> tuple:
-        """``step_kernel``'s arguments after ``lo, hi``; ``next_step`` builds the same tuple (one slot type)."""
+        """``step_kernel``'s arguments after ``lo, hi``; ``_open_step`` builds the same tuple (one slot type)."""
         t, n, none = self._tables, self.num_envs, self._none
         f, i, b = none["float"], none["int"], none["bool"]
         out = ((np.empty(n), np.empty((n, t.width)), np.empty(n), np.empty(n, np.int64), np.empty(n, dtype=bool),
@@ -346,20 +346,20 @@ class PushOrientVectorEnv(ArrayVectorEnv):
              obs: np.ndarray | None = None, infos: bool = False) -> dict | None:
         """``step_kernel`` over every env (in the pool's chunks) with the sections the
         arguments ask for; returns the info dict when ``infos``."""
-        pool = self._spin_pool()
-        pool.wake()
+        (pool := self._spin_pool()).wake()
         args = self._args(push, alpha, again, flags, obs, infos)
         if not run_steps(pool.ctrl, pool.slot, args):
             raise RuntimeError("a SpinPool worker thread stopped in the middle of a step")
-        return self._info(args[-9:]) if infos else None
+        return self._info(*args[-9:]) if infos else None
 
-    def _info(self, out) -> dict:
-        """The info dict of ``step_kernel``'s info outputs (``_INFO_KEYS`` order, then ``pushed``)."""
-        info = dict(zip(_INFO_KEYS, out[:-1]))
-        masks = np.ones((len(_INFO_KEYS), self.num_envs), dtype=bool)  # a row each, as SyncVectorEnv gives them
-        for k, key in enumerate(_INFO_KEYS):
-            info[f"_{key}"] = out[-1] if key == "alpha" else masks[k]
-        return info
+    def _info(self, orientation, belief, period, pushes, success, optimal, goldberg, alpha, pushed, masks=None) -> dict:
+        """The info dict of ``step_kernel``'s info outputs (in its order); ``masks``: seven rows of
+        True, one a key as ``SyncVectorEnv`` gives them (None: made here); ``pushed``: ``alpha``'s."""
+        m = np.ones((7, self.num_envs), dtype=bool) if masks is None else masks
+        return {"orientation": orientation, "_orientation": m[0], "belief": belief, "_belief": m[1],
+                "period": period, "_period": m[2], "pushes": pushes, "_pushes": m[3], "is_success": success,
+                "_is_success": m[4], "optimal_pushes": optimal, "_optimal_pushes": m[5], "goldberg_pushes": goldberg,
+                "_goldberg_pushes": m[6], "alpha": alpha, "_alpha": pushed}
 
     def _push_angles(self, actions: np.ndarray) -> np.ndarray:
         if self._discrete:
@@ -429,8 +429,8 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             model = self._tables.models[self._rows[e]]
             F = model.transfer
             env.model = model
-            env.belief = (Belief.full(F) if self._full[e] else
-                          Belief(F, float(self._alpha[e]), tuple(np.flatnonzero(self._bel[e, :len(F.stable)]).tolist())))
+            kept = np.flatnonzero(self._bel[e, :len(F.stable)])
+            env.belief = Belief.full(F) if self._full[e] else Belief(F, float(self._alpha[e]), tuple(kept.tolist()))
             env.orientation = float(self._theta[e])
             env.pushes = int(self._pushes[e])
             env.last_alpha = float(self._alpha[e]) if self._pushes[e] else None

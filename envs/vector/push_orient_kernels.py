@@ -22,13 +22,35 @@ import math
 import numpy as np
 
 from envs.angles import TWO_PI
-from envs.jit import njit
+from envs.jit import HAVE_NUMBA, njit
 from envs.transfer import ORIENTATION_TOL
 
 from .spin import await_step, claim, done, publish, wait
 
-__all__ = ["step_kernel", "serve_steps", "run_steps", "finish_steps", "actions_ok", "next_step", "candidate_rows",
-           "useful_pushes"]
+__all__ = ["step_kernel", "serve_steps", "run_steps", "finish_steps", "actions_ok", "next_step", "step_alone",
+           "candidate_rows", "useful_pushes"]
+
+
+if HAVE_NUMBA:
+    from numba.cpython.unsafe.numbers import leading_zeros, trailing_zeros
+else:  # interpreted: the same answers from Python ints
+    def trailing_zeros(x):
+        x = int(x)
+        return (x & -x).bit_length() - 1
+
+    def leading_zeros(x):
+        return 64 - int(x).bit_length()
+
+_ONE = np.uint64(1)
+_BYTES = np.uint64(0x0101010101010101)  # bit 0 of each byte: a word of True bytes
+
+
+@njit
+def _true_bytes(k):
+    """A belief word whose first ``k`` bytes are True (``k`` <= 0: none, >= 8: all)."""
+    if k <= 0:
+        return np.uint64(0)
+    return _BYTES if k >= 8 else _BYTES >> np.uint64(8 * (8 - k))
 
 
 @njit
@@ -134,7 +156,9 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
     ``_oriented`` and ``_insertion_sort``): written as separate kernels with such helpers,
     the same work cost twice as much. Env ``e`` writes only its own rows: blocks of envs may
     run on threads."""
-    new = np.zeros(bel.shape[1], dtype=np.bool_)
+    words = bel.view(np.uint64)  # byte j of a belief row is bit 8 * (j % 8) of its word j // 8
+    nw = words.shape[1]
+    new = np.zeros(nw, dtype=np.uint64)
     tmp = np.empty(bel.shape[1])
     width = belief.shape[1]
     n_bins = obs.shape[1] // 2
@@ -143,8 +167,8 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
         e = again_idx[j]
         if lo <= e < hi:
             full[e] = True
-            for i in range(bel.shape[1]):
-                bel[e, i] = False
+            for k in range(nw):
+                words[e, k] = 0
             alpha_prev[e] = 0.0
             pushes[e] = 0
             term[e] = False
@@ -174,34 +198,38 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
             theta[e] = 0.0 if out >= TWO_PI else out
             # Belief.push: the whole circle goes to every stable point; else next_indices
             if full[e]:
-                for j in range(M):
-                    bel[e, j] = True
+                for k in range(nw):
+                    words[e, k] = _true_bytes(M - 8 * k)
                 full[e] = False
             else:
-                for j in range(M):
-                    new[j] = False
                 shift = al - alpha_prev[e]
                 uf0 = uf[m, 0]
                 c = cs[m]
-                for j in range(M):
-                    if bel[e, j]:
+                for k in range(nw):
+                    new[k] = 0
+                for k in range(nw):  # the set stable points, lowest first
+                    b = words[e, k]
+                    while b:
+                        j = 8 * k + (np.int64(trailing_zeros(b)) >> 3)
+                        b &= b - _ONE
                         i = _bisect_right(uf, m, M + 1, _mod_2pi((shift - uf0) + stable[m, j]) + uf0) - 1
                         i = (0 if i < 0 else (M - 1 if i >= M else i)) + c
-                        new[i - M if i >= M else i] = True  # (i + c) % M: integer divisions were a third of this
-                for j in range(M):
-                    bel[e, j] = new[j]
+                        i = i - M if i >= M else i  # (i + c) % M: integer divisions were a third of this
+                        new[i >> 3] |= _ONE << np.uint64(8 * (i & 7))
+                for k in range(nw):
+                    words[e, k] = new[k]
             alpha_prev[e] = al
             pushes[e] += 1
             # Belief.is_oriented: one stable class, or (classes within the tolerance) the slow test
-            first, same, r = -1, True, 0
-            for j in range(M):  # r = j % n, counted
-                if bel[e, j]:
-                    if first < 0:
-                        first = r
-                    elif r != first:
-                        same = False
-                        break
-                r = 0 if r + 1 == n else r + 1
+            first, same = -1, True
+            for k in range(nw):
+                b = words[e, k]
+                while b:
+                    j = 8 * k + (np.int64(trailing_zeros(b)) >> 3)
+                    b &= b - _ONE
+                    cl = j if j < n else j % n
+                    first = cl if first < 0 else first
+                    same = same & (cl == first)
             term[e] = same or (not separated[m] and _oriented(bel, e, M, n, stable, m, al + math.pi, T))
             if flags:
                 elapsed[e] += 1
@@ -219,9 +247,12 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
         a = alpha_prev[e] + math.pi
         kk, w = 0, 0
         if not full[e] and (n_bins or infos):
-            for j in range(M - 1, -1, -1):
-                if bel[e, j]:
-                    o = _mod_2pi(a - stable[m, j])
+            for k in range(nw - 1, -1, -1):  # the set stable points, highest first
+                b = words[e, k]
+                while b:
+                    t = 63 - np.int64(leading_zeros(b))
+                    b ^= _ONE << np.uint64(t)
+                    o = _mod_2pi(a - stable[m, 8 * k + (t >> 3)])
                     if kk and o < tmp[kk - 1]:
                         w = kk
                     tmp[kk] = o
@@ -324,20 +355,21 @@ def actions_ok(actions, n_angles):
 
 
 @njit
-def next_step(ctrl, slot, actions, n_angles, again, uniforms, cursor, max_steps, rows, theta, alpha_prev, full, bel,
-              pushes, term, elapsed, autoreset, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal,
-              goldberg, blank, width, none_b, none_f):
-    """Open a whole ``"next_step"`` step with the belief observation, published to the
-    workers: ``step_kernel`` with every section on, the actions read in it.
+def _open_step(actions, n_angles, again, uniforms, cursor, max_steps, rows, theta, alpha_prev, full, bel, pushes,
+               term, elapsed, autoreset, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg, blank,
+               width, none_b, none_f):
+    """``next_step``'s and ``step_alone``'s first half: ``(ok, args, obs, floats, ints, bools,
+    belief)``, ``args`` the ``step_kernel`` arguments of the step (after ``lo, hi``).
 
     Checked first: an action outside the space (``actions_ok``) returns ``ok`` False with
     nothing changed. With ``again`` empty, the envs in ``autoreset`` (ended at the last step)
     start an episode of the fixed part (row 0) at the orientations ``uniforms[cursor[0]:]``,
     in order (``np_random.uniform(0, TWO_PI)`` drawn beforehand: the same numbers as drawing
-    them now); else ``again`` lists them, their starts drawn. Returns ``(ok, obs, reward,
-    terminated, truncated, orientation, belief, period, pushes, success, optimal, goldberg,
-    alpha, pushed)``, written once ``finish_steps`` returns: the caller's Python in between,
-    and the boxing of these arrays, overlap the workers' chunks."""
+    them now); else ``again`` lists them, their starts drawn. The outputs are written into
+    five arrays, each boxed once (a returned array costs 0.6 us to box: 14 of them cost more
+    than the Python of a step): ``obs``, ``belief``, and the rows of ``floats`` (reward,
+    orientation, period, alpha), ``ints`` (pushes, optimal, goldberg pushes) and ``bools``
+    (terminated, truncated, is_success, pushed, then seven rows of True: the other infos' masks)."""
     n = rows.shape[0]
     ok = actions_ok(actions, n_angles)
     if ok and again.shape[0] == 0:
@@ -352,20 +384,47 @@ def next_step(ctrl, slot, actions, n_angles, again, uniforms, cursor, max_steps,
         cursor[0] = c + k
         again = again[:k]
     m = n if ok else 0
-    obs = np.empty((m, blank.shape[1]), dtype=np.float32)
-    reward, terminated, truncated = np.empty(m), np.empty(m, dtype=np.bool_), np.empty(m, dtype=np.bool_)
-    orientation, belief, period = np.empty(m), np.empty((m, width)), np.empty(m)
-    pushes_out, success = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.bool_)
-    optimal_out, goldberg_out = np.empty(m, dtype=np.int64), np.empty(m, dtype=np.int64)
-    alpha_out, pushed = np.empty(m), np.empty(m, dtype=np.bool_)
+    obs, belief = np.empty((m, blank.shape[1]), dtype=np.float32), np.empty((m, width))
+    fl, it, bo = np.empty((4, m)), np.empty((3, m), dtype=np.int64), np.empty((11, m), dtype=np.bool_)
+    bo[4:] = True
+    on = n >= 0  # a bool, not a literal: the tuple's type is the slot's (PushOrientVectorEnv._args')
+    args = (none_b, none_f, actions, n_angles, again, elapsed, max_steps, rows, theta, alpha_prev, full, bel, pushes,
+            term, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg, on, fl[0], bo[0], bo[1],
+            autoreset, blank, obs, on, fl[1], belief, fl[2], it[0], bo[2], it[1], it[2], fl[3], bo[3])
+    return ok, args, obs, fl, it, bo, belief
+
+
+@njit
+def next_step(ctrl, slot, actions, n_angles, again, uniforms, cursor, max_steps, rows, theta, alpha_prev, full, bel,
+              pushes, term, elapsed, autoreset, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal,
+              goldberg, blank, width, none_b, none_f):
+    """Open a whole ``"next_step"`` step with the belief observation, published to the
+    workers: ``step_kernel`` with every section on, the actions read in it (``_open_step``).
+    Returns ``(ok, obs, floats, ints, bools, belief)``, written once ``finish_steps``
+    returns: the caller's Python in between, and the boxing of these arrays, overlap the
+    workers' chunks."""
+    ok, args, obs, fl, it, bo, belief = _open_step(
+        actions, n_angles, again, uniforms, cursor, max_steps, rows, theta, alpha_prev, full, bel, pushes, term,
+        elapsed, autoreset, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg, blank, width,
+        none_b, none_f)
     if ok:
-        on = n >= 0  # a bool, not a literal: the tuple's type is the slot's (PushOrientVectorEnv._args')
-        publish(ctrl, slot, (none_b, none_f, actions, n_angles, again, elapsed, max_steps, rows, theta, alpha_prev,
-                             full, bel, pushes, term, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal,
-                             goldberg, on, reward, terminated, truncated, autoreset, blank, obs, on, orientation,
-                             belief, period, pushes_out, success, optimal_out, goldberg_out, alpha_out, pushed))
-    return (ok, obs, reward, terminated, truncated, orientation, belief, period, pushes_out, success, optimal_out,
-            goldberg_out, alpha_out, pushed)
+        publish(ctrl, slot, args)
+    return ok, obs, fl, it, bo, belief
+
+
+@njit
+def step_alone(actions, n_angles, again, uniforms, cursor, max_steps, rows, theta, alpha_prev, full, bel, pushes,
+               term, elapsed, autoreset, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg, blank,
+               width, none_b, none_f):
+    """``next_step`` and ``finish_steps`` in one call, every env on this thread (no workers,
+    or a step they do not share): no pool to pass, the whole step done on return."""
+    ok, args, obs, fl, it, bo, belief = _open_step(
+        actions, n_angles, again, uniforms, cursor, max_steps, rows, theta, alpha_prev, full, bel, pushes, term,
+        elapsed, autoreset, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg, blank, width,
+        none_b, none_f)
+    if ok:
+        step_kernel(0, rows.shape[0], *args)
+    return ok, obs, fl, it, bo, belief
 
 
 @njit

@@ -348,6 +348,10 @@ class SpinPool:
         self.wake()
         self._t0 = _clock()
 
+    def sharing(self) -> bool:
+        """Whether the step ``begin`` opened goes to the workers (else the caller runs it alone)."""
+        return bool(self.workers and self.ctrl[SHARE])
+
     def end(self) -> None:
         """After a step ``begin`` opened: its time recorded, the choice revised at a probe's end."""
         if not self.workers:
