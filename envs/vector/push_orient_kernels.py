@@ -159,7 +159,6 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
     words = bel.view(np.uint64)  # byte j of a belief row is bit 8 * (j % 8) of its word j // 8
     nw = words.shape[1]
     new = np.zeros(nw, dtype=np.uint64)
-    tmp = np.empty(bel.shape[1])
     width = belief.shape[1]
     n_bins = obs.shape[1] // 2
     scale = n_bins / TWO_PI
@@ -176,7 +175,7 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
     # an unsigned env index: its rows are read without the negative-index test a signed one
     # costs at every access (the step 6-10% faster, A/B in one process; the same answers)
     for e in range(np.uint64(lo), np.uint64(hi)):
-        m = rows[e]
+        m = np.uint64(rows[e])  # unsigned, as e: the tables' rows read without a negative-index test
         M = Ms[m]
         given = actions.shape[0] > 0
         if (not autoreset[e]) if given else push[e]:
@@ -194,7 +193,7 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
             p = phi - q * T
             k = _bisect_right(us, m, n + 1, p) - 1
             k = 0 if k < 0 else (n - 1 if k >= n else k)
-            out = _mod_2pi(al + math.pi - (svs[m, k] + q * T))
+            out = _mod_2pi(al + math.pi - (svs[m, np.uint64(k)] + q * T))
             theta[e] = 0.0 if out >= TWO_PI else out
             # Belief.push: the whole circle goes to every stable point; else next_indices
             if full[e]:
@@ -212,10 +211,10 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
                     while b:
                         j = 8 * k + (np.int64(trailing_zeros(b)) >> 3)
                         b &= b - _ONE
-                        i = _bisect_right(uf, m, M + 1, _mod_2pi((shift - uf0) + stable[m, j]) + uf0) - 1
+                        i = _bisect_right(uf, m, M + 1, _mod_2pi((shift - uf0) + stable[m, np.uint64(j)]) + uf0) - 1
                         i = (0 if i < 0 else (M - 1 if i >= M else i)) + c
                         i = i - M if i >= M else i  # (i + c) % M: integer divisions were a third of this
-                        new[i >> 3] |= _ONE << np.uint64(8 * (i & 7))
+                        new[np.uint64(i >> 3)] |= _ONE << np.uint64(8 * (i & 7))
                 for k in range(nw):
                     words[e, k] = new[k]
             alpha_prev[e] = al
@@ -242,21 +241,6 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
             truncated[e] = False
         if flags:
             autoreset[e] = terminated[e] or truncated[e]
-        # the possible orientations a - stable[j], once for the bins and info["belief"]: in the
-        # order of falling j they rise but for one wrap (at w)
-        a = alpha_prev[e] + math.pi
-        kk, w = 0, 0
-        if not full[e] and (n_bins or infos):
-            for k in range(nw - 1, -1, -1):  # the set stable points, highest first
-                b = words[e, k]
-                while b:
-                    t = 63 - np.int64(leading_zeros(b))
-                    b ^= _ONE << np.uint64(t)
-                    o = _mod_2pi(a - stable[m, 8 * k + (t >> 3)])
-                    if kk and o < tmp[kk - 1]:
-                        w = kk
-                    tmp[kk] = o
-                    kk += 1
         if n_bins:
             r = e if blank.shape[0] > 1 else np.uint64(0)
             for i in range(obs.shape[1]):
@@ -264,21 +248,37 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
             if full[e]:
                 for b in range(n_bins):
                     obs[e, b] = 1.0
-            for i in range(kk):
-                obs[e, _bin(tmp[i], scale, n_bins)] = 1.0
+        if infos:  # info["belief"]: the row filled with NaN first (3x faster than padding after the values)
+            for i in range(width):
+                belief[e, i] = np.nan
+        # the possible orientations a - stable[j] (mod 2 pi), each once for the bins and info["belief"],
+        # rising: by falling j they rise but for one wrap, after the stable points up to a (a - 2 pi
+        # past 2 pi), so that those come first (checked: rounding could leave a tie unsorted)
+        kk, unsorted = 0, False
+        if not full[e] and (n_bins or infos):
+            a = alpha_prev[e] + math.pi
+            top = _bisect_right(stable, m, M, a if a < TWO_PI else a - TWO_PI)
+            prev = -1.0
+            for half in range(2):
+                for k in range(nw - 1, -1, -1):  # the set stable points, highest first
+                    low = _true_bytes(top - 8 * k)
+                    b = words[e, k] & (low if half == 0 else ~low)
+                    while b:
+                        t = 63 - np.int64(leading_zeros(b))
+                        b ^= _ONE << np.uint64(t)
+                        o = _mod_2pi(a - stable[m, np.uint64(8 * k + (t >> 3))])
+                        if n_bins:
+                            obs[e, np.uint64(_bin(o, scale, n_bins))] = 1.0
+                        if infos:
+                            belief[e, np.uint64(kk)] = o
+                        unsorted = unsorted | (o < prev)
+                        prev = o
+                        kk += 1
         if not infos:
             continue
-        # info["belief"]: the row filled with NaN first (3x faster than padding after the values),
-        # then the orientations rotated at the wrap: sorted (checked: rounding could leave a tie unsorted)
-        for i in range(width):
-            belief[e, i] = np.nan
         if kk:
-            for i in range(kk):
-                belief[e, i] = tmp[w + i] if w + i < kk else tmp[w + i - kk]
-            for i in range(1, kk):
-                if belief[e, i] < belief[e, i - 1]:
-                    _insertion_sort(belief, e, kk)
-                    break
+            if unsorted:
+                _insertion_sort(belief, e, kk)
             if belief[e, kk - 1] >= TWO_PI:  # float % can round a tiny negative up to 2*pi
                 for i in range(kk):
                     if belief[e, i] >= TWO_PI:
