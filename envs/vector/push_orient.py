@@ -287,8 +287,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         from ``step_alone``, or ``next_step`` and ``finish_steps`` where the workers share the step."""
         if not (self._fused and self._ready):
             return super().step(actions)
-        pool = self._spin_pool()
-        pool.begin()  # a parked worker wakes while the actions are checked and the starts drawn
+        (pool := self._spin_pool()).begin()  # a parked worker wakes while the actions are checked, starts drawn
         t, n = self._tables, self.num_envs
         if self._random or self._blank_stale:  # parts from the pool, template rows: drawn here
             actions = self._check_actions(actions)
@@ -304,13 +303,13 @@ class PushOrientVectorEnv(ArrayVectorEnv):
                 t.stable, t.us, t.ns, t.svs, t.periods, t.separated, t.optimal, t.goldberg, self._blank_rows(), t.width,
                 self._none["bool"], self._none["float"])
         shared = pool.sharing()
-        ok, obs, (reward, orientation, period, alpha), ints, bools, belief = (
+        ok, obs, (reward, orientation, period, alpha), (pushes, optimal, goldberg), bools, belief = (
             next_step(pool.ctrl, pool.slot, *args) if shared else step_alone(*args))
         if not ok:  # nothing changed
             raise ValueError(f"actions: expected an element of {self.action_space}, got {actions!r}")
         pool.wake()  # a worker that parked again since begin() (a long draw of parts) takes chunks too
-        (terminated, truncated, success, pushed), (pushes, optimal, goldberg) = bools[:4], ints
-        info = self._info(orientation, belief, period, pushes, success, optimal, goldberg, alpha, pushed, bools[4:])
+        terminated, truncated, success, pushed = bools
+        info = self._info(orientation, belief, period, pushes, success, optimal, goldberg, alpha, pushed)
         if shared and not finish_steps(pool.ctrl, pool.slot):
             raise RuntimeError("step: a SpinPool worker thread stopped in the middle of a step")
         pool.end()
@@ -352,19 +351,20 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             raise RuntimeError("a SpinPool worker thread stopped in the middle of a step")
         return self._info(*args[-9:]) if infos else None
 
-    def _info(self, orientation, belief, period, pushes, success, optimal, goldberg, alpha, pushed, masks=None) -> dict:
-        """The info dict of ``step_kernel``'s info outputs (in its order); ``masks``: seven rows of
-        True, one a key as ``SyncVectorEnv`` gives them (None: made here); ``pushed``: ``alpha``'s."""
-        m = np.ones((7, self.num_envs), dtype=bool) if masks is None else masks
-        return {"orientation": orientation, "_orientation": m[0], "belief": belief, "_belief": m[1],
-                "period": period, "_period": m[2], "pushes": pushes, "_pushes": m[3], "is_success": success,
-                "_is_success": m[4], "optimal_pushes": optimal, "_optimal_pushes": m[5], "goldberg_pushes": goldberg,
-                "_goldberg_pushes": m[6], "alpha": alpha, "_alpha": pushed}
+    def _info(self, orientation, belief, period, pushes, success, optimal, goldberg, alpha, pushed) -> dict:
+        """The info dict of ``step_kernel``'s info outputs (in its order; ``pushed``: ``alpha``'s mask).
+        Every other key's mask is all True: one read-only array for all of them (seven cost 2 us a
+        step; read-only, so that none can be changed through another)."""
+        m = np.ones(self.num_envs, dtype=bool)
+        m.flags.writeable = False
+        return {"orientation": orientation, "_orientation": m, "belief": belief, "_belief": m, "period": period,
+                "_period": m, "pushes": pushes, "_pushes": m, "is_success": success, "_is_success": m,
+                "optimal_pushes": optimal, "_optimal_pushes": m, "goldberg_pushes": goldberg, "_goldberg_pushes": m,
+                "alpha": alpha, "_alpha": pushed}
 
     def _push_angles(self, actions: np.ndarray) -> np.ndarray:
-        if self._discrete:
-            return TWO_PI * actions.astype(np.int64) / self._ref.n_angles
-        return math.pi * actions.reshape(self.num_envs).astype(np.float64)
+        a = actions.reshape(self.num_envs)
+        return TWO_PI * a.astype(np.int64) / self._ref.n_angles if self._discrete else math.pi * a.astype(np.float64)
 
     def _step_envs(self, actions: np.ndarray, mask: np.ndarray):
         self._run(mask, self._push_angles(actions))
