@@ -3,15 +3,15 @@
 ``gym.make_vec("PushOrient-v0", num_envs=1024)`` builds :class:`PushOrientVectorEnv` (the
 registration's ``vector_entry_point``) with every kwarg of ``envs.push_orient.PushOrientEnv``.
 In ``"next_step"`` mode with the belief observation (the defaults) one ``step`` is one
-compiled call (``envs.vector.push_orient_kernels.next_step``, then ``step_kernel`` over
-chunks of envs): the ended envs start their next episode, the others are pushed with the
-single env's arithmetic operation for operation, then each env's flags, observation (its
-potential, then its belief's bins) and infos. Otherwise the push, the observation and the
-infos are separate passes of the same kernel (and ``candidate_rows`` for the candidates
-observation). So from the same part, start orientation and actions the observations,
-rewards, flags and infos equal the single env's. From 256 envs the chunks are shared with
-``num_threads - 1`` worker threads that wait by spinning (``envs.vector.spin``): a thread
-woken from a lock costs more than half of a step.
+compiled call (``envs.vector.push_orient_kernels.step_alone``; ``next_step``, then
+``step_kernel`` over chunks of envs, where workers share it): the ended envs start their next
+episode, the others are pushed with the single env's arithmetic operation for operation, then
+each env's flags, observation (its potential, then its belief's bins) and infos. Otherwise
+the push, the observation and the infos are separate passes of the same kernel (and
+``candidate_rows`` for the candidates observation). So from the same part, start orientation
+and actions the observations, rewards, flags and infos equal the single env's. From 256 envs
+the chunks are shared with ``num_threads - 1`` worker threads that wait by spinning
+(``envs.vector.spin``): a thread woken from a lock costs more than half of a step.
 
 ## Random parts: a pool
 

@@ -8,11 +8,13 @@ the test of ``envs.vector.push_orient`` compares them step by step.
 The part models live in rows of padded tables (``envs.vector.part_tables.PartTables``): row
 ``m`` holds one ``PartModel``'s transfer function. The belief of env ``e`` is a boolean row
 over the stable points of its part (``bel[e, j]``: ``alpha[e] + pi - stable[j]`` is possible),
-or ``full[e]``.
+or ``full[e]``; the rows are padded to whole ``uint64`` words, which the kernels read eight
+points at a time, walking the set ones with count-leading/trailing-zeros.
 
-``step_kernel(lo, hi, ...)`` steps a chunk of envs; ``next_step`` and ``finish_steps`` (a
-step), ``run_steps`` (the other passes) and ``serve_steps`` (the workers' loop) run it over
-the chunks of an ``envs.vector.spin.SpinPool``.
+``step_kernel(lo, hi, ...)`` steps a chunk of envs; ``step_alone`` (a step on the caller's
+thread), ``next_step`` and ``finish_steps`` (a step shared with workers), ``run_steps`` (the
+other passes) and ``serve_steps`` (the workers' loop) run it over the chunks of an
+``envs.vector.spin.SpinPool``.
 """
 
 from __future__ import annotations
