@@ -286,14 +286,21 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
                     if belief[e, i] >= TWO_PI:
                         belief[e, i] = 0.0
                 _insertion_sort(belief, e, kk)
-        orientation[e] = theta[e]
-        period[e] = periods[m]
-        pushes_out[e] = pushes[e]
-        success[e] = term[e]
-        optimal_out[e] = optimal[m]
-        goldberg_out[e] = goldberg[m]
-        pushed[e] = pushes[e] > 0
-        alpha_out[e] = alpha_prev[e] if pushes[e] > 0 else np.nan
+    if infos:  # the per-env infos in passes of their own: element-wise loops, vectorised (2% of the step)
+        for e in range(np.uint64(lo), np.uint64(hi)):
+            orientation[e] = theta[e]
+        for e in range(np.uint64(lo), np.uint64(hi)):
+            pushes_out[e] = pushes[e]
+            pushed[e] = pushes[e] > 0
+        for e in range(np.uint64(lo), np.uint64(hi)):
+            alpha_out[e] = alpha_prev[e] if pushes[e] > 0 else np.nan
+        for e in range(np.uint64(lo), np.uint64(hi)):
+            success[e] = term[e]
+        for e in range(np.uint64(lo), np.uint64(hi)):
+            m = np.uint64(rows[e])
+            period[e] = periods[m]
+            optimal_out[e] = optimal[m]
+            goldberg_out[e] = goldberg[m]
 
 
 @njit
