@@ -308,8 +308,8 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         if not ok:  # nothing changed
             raise ValueError(f"actions: expected an element of {self.action_space}, got {actions!r}")
         pool.wake()  # a worker that parked again since begin() (a long draw of parts) takes chunks too
-        terminated, truncated, success, pushed = bools
-        info = self._info(orientation, belief, period, pushes, success, optimal, goldberg, alpha, pushed)
+        terminated, truncated, success, pushed, true = bools
+        info = self._info(orientation, belief, period, pushes, success, optimal, goldberg, alpha, pushed, true)
         if shared and not finish_steps(pool.ctrl, pool.slot):
             raise RuntimeError("step: a SpinPool worker thread stopped in the middle of a step")
         pool.end()
@@ -351,11 +351,11 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             raise RuntimeError("a SpinPool worker thread stopped in the middle of a step")
         return self._info(*args[-9:]) if infos else None
 
-    def _info(self, orientation, belief, period, pushes, success, optimal, goldberg, alpha, pushed) -> dict:
+    def _info(self, orientation, belief, period, pushes, success, optimal, goldberg, alpha, pushed, m=None) -> dict:
         """The info dict of ``step_kernel``'s info outputs (in its order; ``pushed``: ``alpha``'s mask).
-        Every other key's mask is all True: one read-only array for all of them (seven cost 2 us a
-        step; read-only, so that none can be changed through another)."""
-        m = np.ones(self.num_envs, dtype=bool)
+        Every other key's mask is all True: ``m`` (made here if None), one array made read-only for
+        all of them (seven cost 2 us a step; read-only: none can be changed through another)."""
+        m = np.ones(self.num_envs, dtype=bool) if m is None else m
         m.flags.writeable = False
         return {"orientation": orientation, "_orientation": m, "belief": belief, "_belief": m, "period": period,
                 "_period": m, "pushes": pushes, "_pushes": m, "is_success": success, "_is_success": m,

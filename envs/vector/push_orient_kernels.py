@@ -378,7 +378,7 @@ def _open_step(actions, n_angles, again, uniforms, cursor, max_steps, rows, thet
     five arrays, each boxed once (a returned array costs 0.6 us to box: 14 of them cost more
     than the Python of a step): ``obs``, ``belief``, and the rows of ``floats`` (reward,
     orientation, period, alpha), ``ints`` (pushes, optimal, goldberg pushes) and ``bools``
-    (terminated, truncated, is_success, pushed)."""
+    (terminated, truncated, is_success, pushed, then True: the other infos' mask)."""
     n = rows.shape[0]
     ok = actions_ok(actions, n_angles)
     if ok and again.shape[0] == 0:
@@ -394,7 +394,8 @@ def _open_step(actions, n_angles, again, uniforms, cursor, max_steps, rows, thet
         again = again[:k]
     m = n if ok else 0
     obs, belief = np.empty((m, blank.shape[1]), dtype=np.float32), np.empty((m, width))
-    fl, it, bo = np.empty((4, m)), np.empty((3, m), dtype=np.int64), np.empty((4, m), dtype=np.bool_)
+    fl, it, bo = np.empty((4, m)), np.empty((3, m), dtype=np.int64), np.empty((5, m), dtype=np.bool_)
+    bo[4] = True
     on = n >= 0  # a bool, not a literal: the tuple's type is the slot's (PushOrientVectorEnv._args')
     args = (none_b, none_f, actions, n_angles, again, elapsed, max_steps, rows, theta, alpha_prev, full, bel, pushes,
             term, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg, on, fl[0], bo[0], bo[1],
