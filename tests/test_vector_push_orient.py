@@ -99,6 +99,29 @@ def test_next_step_autoreset_and_time_limit():
     assert (obs[:, :72] == 1).all() and not info["_alpha"].any()  # the whole circle again
 
 
+@pytest.mark.parametrize("num_threads", [1, 2])
+def test_info_masks_are_true_read_only_and_alpha_masked_by_the_pushes(num_threads):
+    """Every info key has its ``_key`` mask, as ``SyncVectorEnv`` gives them: all True but
+    ``_alpha`` (False before an env's first push); the all-True one is read-only, so writing
+    through one key cannot change another's; each step hands out a fresh one."""
+    n = 300
+    vec = PushOrientVectorEnv(num_envs=n, num_threads=num_threads)
+    _, info = vec.reset(seed=0)
+    keys = [k for k in info if not k.startswith("_")]
+    assert all(f"_{k}" in info for k in keys) and not info["_alpha"].any()
+    masks = []
+    for _ in range(3):
+        _, _, _, _, info = vec.step(np.zeros((n, 1), dtype=np.float32))
+        true = [info[f"_{k}"] for k in keys if k != "alpha"]
+        assert all(m.dtype == bool and m.shape == (n,) and m.all() and not m.flags.writeable for m in true)
+        with pytest.raises(ValueError):
+            true[0][0] = False
+        assert (info["_alpha"] == (info["pushes"] > 0)).all() and info["_alpha"].flags.writeable
+        masks.append(true[0])
+    assert not np.shares_memory(masks[0], masks[1])
+    vec.close()
+
+
 def test_same_step_autoreset_reports_the_last_observation():
     vec = gym.make_vec("PushOrient-v0", num_envs=2, part="rectangle", action_type="discrete",
                        autoreset_mode="same_step", max_episode_steps=5)
