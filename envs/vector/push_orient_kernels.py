@@ -137,7 +137,8 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
                 bel, pushes, term, uf, Ms, cs, stable, us, ns, svs, periods, separated, optimal, goldberg, flags,
                 reward, terminated, truncated, autoreset, blank, obs, infos, orientation, belief, period,
                 pushes_out, success, optimal_out, goldberg_out, alpha_out, pushed):
-    """Envs ``lo:hi`` in one pass, each section on when its switch says so:
+    """Envs ``lo:hi`` in one pass (the per-env infos of 5. in element-wise passes after it), each
+    section on when its switch says so:
 
     1. the envs in ``again_idx`` (part and orientation already drawn) start their episode;
     2. every env ``e`` with ``push[e]`` is pushed along ``alpha[e]``: orientation, belief,
@@ -154,8 +155,8 @@ def step_kernel(lo, hi, push, alpha, actions, n_angles, again_idx, elapsed, max_
        for the whole circle) and the per-part and per-push infos.
 
     One function for all sections, each env's rows read in place (no per-env helper over
-    views of whole rows; only the scalar search ``_bisect_right`` and the rarely taken
-    ``_oriented`` and ``_insertion_sort``): written as separate kernels with such helpers,
+    views of whole rows; only scalar helpers, ``_bisect_right``, ``_mod_2pi``, ``_true_bytes``, and
+    the rarely taken ``_oriented`` and ``_insertion_sort``): written as separate kernels with such helpers,
     the same work cost twice as much. Env ``e`` writes only its own rows: blocks of envs may
     run on threads."""
     words = bel.view(np.uint64)  # byte j of a belief row is bit 8 * (j % 8) of its word j // 8
