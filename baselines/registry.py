@@ -20,7 +20,7 @@ and fails when a registered id lacks an entry.
 >>> entry_for("CartPole-v1")
 Traceback (most recent call last):
 ...
-ValueError: env: CartPole-v1 has no baselines entry; known: ['FenceOrient-v0', 'NHUnicycle-v0', 'PushOrient-v0']
+ValueError: env: CartPole-v1 has no baselines entry; known: ['FenceOrient-v0', 'NHUnicycle-v0', ...]
 """
 
 from __future__ import annotations
@@ -51,6 +51,11 @@ ENVIRONMENTS: dict[str, EnvBaselines] = {
         oracle="baselines.fences:FencePolicy",
         adapter="baselines.compare.fence_orient_adapter:FenceOrientAdapter",
         greedy="baselines.greedy:GreedyPolicy",
+    ),
+    "OneJointConveyor-v0": EnvBaselines(
+        oracle="baselines.one_joint:OneJointPolicy",
+        adapter="baselines.compare.one_joint_adapter:OneJointAdapter",
+        greedy="baselines.one_joint:OneJointGreedyPolicy",
     ),
     "NHUnicycle-v0": EnvBaselines(
         oracle="baselines.nhp:NHPPolicy",

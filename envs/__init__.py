@@ -8,6 +8,9 @@ subprocess vector envs and rl-zoo3's ``--gym-packages envs`` need) work.
   possibilistic belief; oracle: Goldberg's planner (``baselines.goldberg``).
 - ``FenceOrient-v0``: sensorless parts orienting by alternating fences across a conveyor
   belt (constrained square pushes); oracle: the fence design of ``baselines.fences``.
+- ``OneJointConveyor-v0``: the 1JOC, one joint over a conveyor, feeding a part to a goal pose
+  by alternately pushing it with a turning fence and letting it drift (with or without
+  sensing); oracle: the shortest plan under the model (``baselines.one_joint``).
 - ``NHUnicycle-v0``: a nonholonomic unicycle among polygon obstacles; oracle: the NHP
   best-first planner (``baselines.nhp``).
 
@@ -35,6 +38,11 @@ ENVIRONMENTS = {
     ),
     "FenceOrient-v0": dict(
         entry_point="envs.orienting.fence_orient:FenceOrientEnv",
+        max_episode_steps=MAX_PUSHES,
+    ),
+    "OneJointConveyor-v0": dict(
+        entry_point="envs.orienting.one_joint_conveyor:OneJointConveyorEnv",
+        vector_entry_point="envs.vector.one_joint:OneJointConveyorVectorEnv",
         max_episode_steps=MAX_PUSHES,
     ),
     "NHUnicycle-v0": dict(

@@ -74,6 +74,30 @@ FenceOrient-v0:
   clip_range: 0.2
   policy_kwargs: "dict(net_arch=[64, 64])"
 
+# OneJointConveyor-v0 (the 1JOC) with the sensed pose, the square (its oracle's plans are 5
+# motions from most starts to the default goal); continuous motions (mode and angle), the
+# oracle's length not computed at reset (it costs a plan a reset). Not tuned: PushOrient-v0's
+# fixed-part settings, longer (a motion's outcome depends on the pose in a continuous way).
+OneJointConveyor-v0:
+  env_kwargs:
+    part: square
+    sensing: pose
+    action_type: continuous
+    oracle_info: false
+  n_envs: 8
+  n_timesteps: !!float 2e5
+  policy: 'MlpPolicy'
+  normalize: "dict(norm_obs=False, norm_reward=True)"
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.95
+  gae_lambda: 0.95
+  ent_coef: 0.0
+  learning_rate: lin_1e-3
+  clip_range: 0.2
+  policy_kwargs: "dict(net_arch=[128, 128])"
+
 # NHUnicycle-v0 in the maze (10 m x 10 m), random start and goal poses each episode.
 # The reward is already shaped (progress on the obstacle-aware distance field); lidar and
 # goal features lie in [-1, 1]. Normalising observations and rewards is rl-zoo3's usual
