@@ -218,7 +218,7 @@ def test_the_oracle_reaches_the_goal_from_2000_starts(name):
 @pytest.mark.slow
 def test_the_oracles_plans_on_100_random_parts_reach_the_goal():
     """Every plan the oracle finds for a random part reaches the goal in the model; the share it
-    finds at all is measured by ``benchmarks/bench_one_joint.py`` (80 % of 20 within 15 motions)."""
+    finds at all is measured by ``benchmarks/bench_one_joint.py`` (96 % of 50 within 15 motions)."""
     rng = np.random.default_rng(5)
     found = 0
     for _ in range(100):
@@ -238,7 +238,7 @@ def test_the_sensorless_plan_works_from_every_sampled_start():
     assert p.success, p.reason
     geom = PartGeometry(PARTS["rectangle"])
     rng = np.random.default_rng(3)
-    for _ in range(15):
+    for _ in range(200):  # the plan is open-loop: every start must reach the goal
         start = (rng.uniform(*DEV.entry), DEV.entry_y, rng.uniform(0, 2 * np.pi))
         ev = play(geom, DEV, start, p.motions)
         assert ev[-1].kind == "free" and at_goal(geom, ev[-1].pose, GOAL, DEFAULT_TOLERANCE)

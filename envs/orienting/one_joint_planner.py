@@ -101,7 +101,7 @@ _EDGE_MARGIN = 0.1
 _SCAN = 48  # scan points per catch range for the free last hold
 _X_AIM = 0.25  # the final x is aimed within this share of the tolerance
 _BEAM = 6  # resting states kept per cycle of a tail's search
-_ROBUST_MOTIONS = 7  # the robust search looks for plans of at most this many motions
+_ROBUST_MOTIONS = 11  # the robust search looks for plans of at most this many motions
 _PLAIN_MOTIONS = 15  # then the search without margins, for at most this many
 _CYCLE_PUSHES = 12  # the turns that start an orienting cycle without sensing (every 30 degrees)
 
@@ -254,7 +254,8 @@ def _final_x(geom: PartGeometry, dev: OneJointDevice, phis, edge, s, sg, goal_th
 def _robust_catch(geom, dev, pose, phi, robust: bool, released=None) -> Event:
     if not robust:
         return catch(geom, dev, pose, phi, margin=_TINY, released=released)
-    return catch(geom, dev, pose, phi, margin=_MARGIN, released=released)
+    # robust holds stick: a slipping pivot's quasi-static slip is where physics parts from the model
+    return catch(geom, dev, pose, phi, margin=_MARGIN, released=released, max_demand=_DEMAND)
 
 
 def _robust_push(geom, dev, rest, phi, robust: bool) -> Event:
