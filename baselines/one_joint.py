@@ -8,7 +8,7 @@ hold at any catch angle and the last push set by the goal orientation, searched 
 length over a beam of resting states; without sensing, the fewest orienting cycles (a hold,
 the push along the belt that makes every pose of a class share its ``x``) over the catch grid,
 then the class's finishing plan. Each plan is first sought with margins (physics reproduces it;
-at most 7 motions), then without (the model's own plan, at most 15). This module is the face:
+at most 11 motions), then without (the model's own plan, at most 15). This module is the face:
 
 - ``plan(vertices, com, goal, sensing, start=...)``: an ``OneJointPlan`` for a part;
 - ``OneJointPolicy``: plays the plan in OneJointConveyor-v0 (open loop; it plans at ``reset``

@@ -33,8 +33,11 @@ the known ``x``, the same for every pose of the class) must take every pose of t
 goal. **Guarantee**: the fewest cycles over the grids among the kept states, then the shortest
 finishing plan of the forms above.
 
-**Robustness**: every plan is first sought with margins (at most 7 motions): holds keep 3
-degrees from the rolls' and edges' stability limits (no part balanced on a vertex), pushes keep
+**Robustness**: every plan is first sought with margins (at most 11 motions): holds keep 3
+degrees from the rolls' and edges' stability limits (no part balanced on a vertex) and their
+pivots stick (each needs at most 85 % of the fence's friction; only a plan's first hold, and a
+hold followed by the push along the belt, may slip: the quasi-static slip is where pymunk
+parts from the model most), pushes keep
 the wrench inside 80 % of the fence's friction and the pressure centre 10 % of the edge inside
 it; physics reproduces such plans (``benchmarks/bench_one_joint.py``). Then without them (half a
 degree from the knife edges only, at most 15 motions): the model's own plan (``plan.robust``
