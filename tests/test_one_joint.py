@@ -218,7 +218,8 @@ def test_the_oracle_reaches_the_goal_from_2000_starts(name):
 @pytest.mark.slow
 def test_the_oracles_plans_on_100_random_parts_reach_the_goal():
     """Every plan the oracle finds for a random part reaches the goal in the model; the share it
-    finds at all is measured by ``benchmarks/bench_one_joint.py`` (83 to 96 % of 30 to 50 random parts within 15 motions)."""
+    finds at all is measured by ``benchmarks/bench_one_joint.py`` (83 to 96 % of 30 to 50 random
+    parts within 15 motions)."""
     rng = np.random.default_rng(5)
     found = 0
     for _ in range(100):
