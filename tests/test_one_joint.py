@@ -190,29 +190,35 @@ def test_a_push_along_the_belt_gives_every_pose_of_a_class_one_x():
 # --------------------------------------------------------------------------- the oracle
 
 
-@pytest.mark.parametrize("name", ["square", "triangle", "hexagon", "rectangle"])
-def test_the_oracle_reaches_the_goal_from_sampled_starts(name):
+def _random_start(rng) -> tuple:
+    return (rng.uniform(*DEV.entry), DEV.entry_y, rng.uniform(0, 2 * np.pi))
+
+
+def _reaches_goal(geom, start, motions) -> bool:
+    """The motions played in the model from ``start`` cross the line at the goal."""
+    ev = play(geom, DEV, start, motions)
+    return ev[-1].kind == "free" and at_goal(geom, ev[-1].pose, GOAL, DEFAULT_TOLERANCE)
+
+
+def _check_sensed_oracle(name, seed, n_starts):
     geom = PartGeometry(PARTS[name])
-    rng = np.random.default_rng(7)
-    for _ in range(3):
-        start = (rng.uniform(*DEV.entry), DEV.entry_y, rng.uniform(0, 2 * np.pi))
+    rng = np.random.default_rng(seed)
+    for _ in range(n_starts):
+        start = _random_start(rng)
         p = plan(PARTS[name], None, GOAL, "pose", start=start)
         assert p.success, (name, start, p.reason)
-        ev = play(geom, DEV, start, p.motions)
-        assert ev[-1].kind == "free" and at_goal(geom, ev[-1].pose, GOAL, DEFAULT_TOLERANCE)
+        assert _reaches_goal(geom, start, p.motions)
+
+
+@pytest.mark.parametrize("name", ["square", "triangle", "hexagon", "rectangle"])
+def test_the_oracle_reaches_the_goal_from_sampled_starts(name):
+    _check_sensed_oracle(name, 7, 3)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(PARTS))
 def test_the_oracle_reaches_the_goal_from_2000_starts(name):
-    geom = PartGeometry(PARTS[name])
-    rng = np.random.default_rng(0)
-    for _ in range(2000):
-        start = (rng.uniform(*DEV.entry), DEV.entry_y, rng.uniform(0, 2 * np.pi))
-        p = plan(PARTS[name], None, GOAL, "pose", start=start)
-        assert p.success, (name, start, p.reason)
-        ev = play(geom, DEV, start, p.motions)
-        assert ev[-1].kind == "free" and at_goal(geom, ev[-1].pose, GOAL, DEFAULT_TOLERANCE)
+    _check_sensed_oracle(name, 0, 2000)
 
 
 @pytest.mark.slow
@@ -225,12 +231,11 @@ def test_the_oracles_plans_on_100_random_parts_reach_the_goal():
     for _ in range(100):
         v = random_part(rng)
         geom = PartGeometry(v)
-        start = (rng.uniform(*DEV.entry), DEV.entry_y, rng.uniform(0, 2 * np.pi))
+        start = _random_start(rng)
         p = plan(v, None, GOAL, "pose", start=start)
         if p.success:
             found += 1
-            ev = play(geom, DEV, start, p.motions)
-            assert ev[-1].kind == "free" and at_goal(geom, ev[-1].pose, GOAL, DEFAULT_TOLERANCE)
+            assert _reaches_goal(geom, start, p.motions)
     assert found >= 50
 
 
@@ -240,9 +245,7 @@ def test_the_sensorless_plan_works_from_every_sampled_start():
     geom = PartGeometry(PARTS["rectangle"])
     rng = np.random.default_rng(3)
     for _ in range(200):  # the plan is open-loop: every start must reach the goal
-        start = (rng.uniform(*DEV.entry), DEV.entry_y, rng.uniform(0, 2 * np.pi))
-        ev = play(geom, DEV, start, p.motions)
-        assert ev[-1].kind == "free" and at_goal(geom, ev[-1].pose, GOAL, DEFAULT_TOLERANCE)
+        assert _reaches_goal(geom, _random_start(rng), p.motions)
 
 
 def test_physics_mode_plays_the_oracle_to_the_goal():

@@ -204,12 +204,10 @@ def _move_table(resolution: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit
-def _move_masks(free, moves):
-    """``mask[node]``: bit ``m`` set where move ``m`` of ``_move_table`` is an edge of the graph
-    (both ends and the nodes beside its segment free): the graph of ``_build_grid_graph`` in
-    two bytes a node (a CSR graph's arrays cost more to fill than a run over the four corners
-    of a goal reads them, on a world drawn at each reset). On a copy of the mask framed by two
-    blocked nodes, so that a move's nodes are fixed flat offsets away with no bounds to test."""
+def _framed(free, moves):
+    """``(F, W, off)``: ``free`` flattened into a copy framed by two blocked nodes (row width
+    ``W``), and each move's three nodes (its end, the two beside its segment) as flat offsets in
+    it, so that a move's nodes need no bounds test."""
     ny, nx = free.shape
     W = nx + 4
     F = np.zeros((ny + 4) * W, np.bool_)
@@ -223,6 +221,19 @@ def _move_masks(free, moves):
         # no node beside: the move's own end again
         off[m, 1] = moves[m, 3] * W + moves[m, 2] if moves[m, 6] > 0 else off[m, 0]
         off[m, 2] = moves[m, 5] * W + moves[m, 4] if moves[m, 6] > 0 else off[m, 0]
+    return F, W, off
+
+
+@njit
+def _move_masks(free, moves):
+    """``mask[node]``: bit ``m`` set where move ``m`` of ``_move_table`` is an edge of the graph
+    (both ends and the nodes beside its segment free): the graph of ``_build_grid_graph`` in
+    two bytes a node (a CSR graph's arrays cost more to fill than a run over the four corners
+    of a goal reads them, on a world drawn at each reset). On a copy of the mask framed by two
+    blocked nodes, so that a move's nodes are fixed flat offsets away with no bounds to test."""
+    ny, nx = free.shape
+    F, W, off = _framed(free, moves)
+    n_moves = moves.shape[0]
     mask = np.zeros(nx * ny, np.uint16)
     for iy in range(ny):
         for ix in range(nx):
@@ -245,18 +256,8 @@ def _grid_csr(free, moves, lengths):
     test, for the rows of ``precompute_distance_rows`` (scipy's construction took about as
     long as two rows)."""
     ny, nx = free.shape
-    W = nx + 4
-    F = np.zeros((ny + 4) * W, np.bool_)
-    for iy in range(ny):
-        for ix in range(nx):
-            F[(iy + 2) * W + ix + 2] = free[iy, ix]
+    F, W, off = _framed(free, moves)
     n_moves = moves.shape[0]
-    off = np.empty((n_moves, 3), np.int64)
-    for m in range(n_moves):
-        off[m, 0] = moves[m, 1] * W + moves[m, 0]
-        # no node beside: the move's own end again
-        off[m, 1] = moves[m, 3] * W + moves[m, 2] if moves[m, 6] > 0 else off[m, 0]
-        off[m, 2] = moves[m, 5] * W + moves[m, 4] if moves[m, 6] > 0 else off[m, 0]
     n = nx * ny
     indptr = np.zeros(n + 1, np.int64)
     indices = np.empty(n_moves * n, np.int64)
