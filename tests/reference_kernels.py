@@ -262,3 +262,35 @@ def draw_pairs(world, checker, starts, goals, rng):
             stuck = rows[~hit & drawn[rows] & (tries[rows] >= 3)]
             have_s[stuck] = drawn[stuck] = False
     raise ValueError("no pair")
+
+
+def random_convex(rng, lo, hi):
+    """``envs.navigation.worlds._random_convex`` by numpy, as it was first written: the centre by
+    ``rng.uniform(lo, hi, size=2)``, then a rotated rectangle by a matrix product or a regular
+    polygon from an angle array."""
+    c = rng.uniform(lo, hi, size=2)
+    if rng.random() < 0.5:
+        w, h = rng.uniform(0.4, 2.5), rng.uniform(0.3, 1.2)
+        ang = rng.uniform(0, np.pi)
+        local = np.array([[-w, -h], [w, -h], [w, h], [-w, h]]) / 2
+        rot = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
+        return c + local @ rot.T
+    r, k, phase = rng.uniform(0.3, 0.9), int(rng.integers(3, 8)), rng.uniform(0, 2 * np.pi)
+    a = phase + 2 * np.pi * np.arange(k) / k
+    return np.stack([c[0] + r * np.cos(a), c[1] + r * np.sin(a)], axis=1)
+
+
+def piece_tables(pieces):
+    """``envs.navigation.collision._piece_tables`` by numpy: padded vertices and ``edge_normals``,
+    their supports by ``einsum``, the boxes by min and max."""
+    from envs.navigation.cspace import edge_normals
+
+    kb = max(len(p) for p in pieces)
+
+    def pad(arrays):
+        return np.stack([np.concatenate([a, np.repeat(a[-1:], kb - len(a), axis=0)]) for a in arrays])
+
+    bv, bn = pad(pieces), pad([edge_normals(p) for p in pieces])
+    bh = np.einsum("pkd,pkd->pk", bn, bv)
+    bbox = np.stack([bv[..., 0].min(1), bv[..., 1].min(1), bv[..., 0].max(1), bv[..., 1].max(1)], axis=1)
+    return bv, bn, bh, bbox, np.array([len(p) for p in pieces])

@@ -277,3 +277,37 @@ def test_compiled_lidar_and_clearance_equal_reference(name):
     np.testing.assert_allclose(
         clearance(w, pts), np.minimum(walls, shapely.distance(w.union, shapely.points(pts))), atol=1e-12
     )
+
+
+def test_piece_tables_equal_numpy_reference():
+    # the checker's piece arrays in one compiled pass: the floats of the padded numpy expressions,
+    # and a zero-length edge takes edge_normals' neighbour rule
+    from envs.navigation.collision import _piece_tables
+
+    worlds = [make_world(n) for n in ("maze", "forest", "bugtrap")]
+    worlds += [make_world("random", np.random.default_rng(s)) for s in range(30)]
+    cases = [w.convex_pieces for w in worlds]
+    repeated = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]])  # a zero-length edge
+    cases.append([repeated, np.array([[2.0, 2.0], [3.0, 2.0], [3.0, 3.0]])])
+    for pieces in cases:
+        for got, want in zip(_piece_tables(pieces), ref.piece_tables(pieces)):
+            np.testing.assert_array_equal(got, want)
+
+
+@pytest.mark.parametrize("fp", [None, 0.2, L_SHAPE], ids=["rect", "disk", "L"])
+def test_quick_proofs_from_the_capped_grid_decide_as_the_exact_grid(fp):
+    # the checker reads a grid capped at R + QUICK_REACH below its limit and the exact grid
+    # above it: the same answers as the exact grid's lower bound at every level
+    from envs.navigation.clearance import clearance_grid
+
+    for seed in range(5):
+        w = make_world("random", np.random.default_rng(seed))
+        cc = CollisionChecker(w, fp)
+        assert cc._quick.cap < np.inf and w.kept(("clearance", 0.1)) is None  # nothing exact built yet
+        rng = np.random.default_rng(seed)
+        pts = rng.uniform(-0.1, 10.1, size=(300, 2))
+        got = [[cc.clearance_exceeds(x, y, t) for t in (cc.R, cc.R + 0.2, cc.R + 0.5, 3.0)] for x, y in pts]
+        exact = clearance_grid(w, 0.1)
+        want = [[exact.lower_bound(x, y) > t for t in (cc.R, cc.R + 0.2, cc.R + 0.5, 3.0)] for x, y in pts]
+        assert got == want
+        assert cc.grid is exact

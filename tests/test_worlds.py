@@ -176,3 +176,85 @@ def test_worlds_built_without_shapely_equal_the_geometry_layers():
     star = 5 + 2 * np.array([[np.cos(t), np.sin(t)] for t in np.arange(5) * 4 * np.pi / 5])  # turns one way, twice
     with pytest.raises(ValueError, match="not simple"):
         World((0, 0, 10, 10), [star])
+
+
+def test_random_obstacles_are_the_numpy_formulations_draws():
+    # scalar floats and rng.random() in place of numpy's tiny-array calls: the same vertices, the
+    # same generator state after, and obstacles that World's own convexity check accepts as they are
+    from reference_kernels import random_convex
+
+    from envs.navigation.worlds import _random_convex, _strictly_convex
+
+    for seed in range(300):
+        ra, rb = np.random.default_rng(seed), np.random.default_rng(seed)
+        for lo, hi in ((1.0, 9.0), (1.0, 39.0)):
+            for _ in range(6):
+                want, got = random_convex(ra, lo, hi), _random_convex(rb, lo, hi)
+                np.testing.assert_array_equal(got, want)
+                np.testing.assert_array_equal(_strictly_convex(got), got)
+        assert ra.random() == rb.random()
+
+
+def test_worlds_of_known_convex_obstacles_equal_the_checked_ones():
+    # World._of_convex (the random families' worlds) builds what World() builds from the same draws
+    for w in [WORLDS["random"](np.random.default_rng(s)) for s in range(20)] + [square_world(20, 1)]:
+        checked = World(w.bounds, w.obstacles, name=w.name)
+        for a, b in ((w.obstacles, checked.obstacles), (w.convex_pieces, checked.convex_pieces)):
+            assert len(a) == len(b)
+            for x, y in zip(a, b):
+                np.testing.assert_array_equal(x, y)
+        np.testing.assert_array_equal(w.edges, checked.edges)
+        assert w.bounds == checked.bounds
+        np.testing.assert_array_equal(pickle.loads(pickle.dumps(w)).obstacles[0], w.obstacles[0])
+
+
+def test_capped_grids_are_exact_up_to_their_cap():
+    # a capped grid: the exact floats wherever the clearance is at most the cap, above it
+    # elsewhere; its lower bound is a true bound that decides "> t" as the exact one for t < cap - res
+    from envs.navigation.clearance import ClearanceGrid
+
+    rng = np.random.default_rng(0)
+    for w in _grid_test_worlds():
+        exact = ClearanceGrid(w, 0.1)
+        for cap in (0.0, 0.3, 0.6, 2.0):
+            g = ClearanceGrid(w, 0.1, cap)
+            low = exact.values <= cap
+            np.testing.assert_array_equal(g.values[low], exact.values[low])
+            assert (g.values[~low] > cap).all()
+            for t in (0.0, 0.25, cap):
+                np.testing.assert_array_equal(g.values > t, exact.values > t) if t <= cap else None
+            x0, y0, x1, y1 = w.bounds
+            for x, y in rng.uniform((x0 - 0.1, y0 - 0.1), (x1 + 0.1, y1 + 0.1), size=(200, 2)):
+                lb = g.lower_bound(x, y)
+                assert lb <= exact.lower_bound(x, y)
+                for t in (0.0, 0.2, cap - 0.1 - 1e-9):
+                    if t < cap - g.res:
+                        assert (lb > t) == (exact.lower_bound(x, y) > t)
+
+
+def test_clearance_grid_upto_reuses_what_the_world_keeps():
+    from envs.navigation.clearance import clearance_grid_upto, component_labels
+
+    w = WORLDS["random"](np.random.default_rng(4))
+    g = clearance_grid_upto(w, 0.1, 0.6)
+    assert g.cap == 0.6 and clearance_grid_upto(w, 0.1, 0.3) is g
+    assert clearance_grid_upto(w, 0.1, 0.8).cap == 0.8
+    exact = clearance_grid(w, 0.1)
+    assert clearance_grid_upto(w, 0.1, 5.0) is exact and exact.cap == np.inf
+    # the labels from a capped grid are those of the exact one (scipy's numbering)
+    from scipy import ndimage
+
+    w2 = WORLDS["random"](np.random.default_rng(5))
+    clearance_grid_upto(w2, 0.1, 0.6)
+    np.testing.assert_array_equal(component_labels(w2, 0.25), ndimage.label(clearance_grid(w2, 0.1).values > 0.3)[0])
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.integers(1, 40), st.integers(1, 40), st.floats(0.1, 0.9), st.integers(0, 2**31))
+def test_flood_fill_labels_are_scipys(ny, nx, p, seed):
+    from scipy import ndimage
+
+    from envs.navigation.clearance import _label4
+
+    m = np.random.default_rng(seed).random((ny, nx)) < p
+    np.testing.assert_array_equal(_label4(m), ndimage.label(m)[0])

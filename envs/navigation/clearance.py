@@ -5,7 +5,8 @@ either). :class:`ClearanceGrid` holds it at the nodes of a square grid over the 
 and bounds it anywhere else: clearance is 1-Lipschitz, so the nearest node's value minus
 (plus) the distance to that node is a lower (upper) bound. The collision checker, the
 env's start sampler, the connectivity test and the planners all read clearance through
-this one look-up; ``clearance_grid`` caches one grid per resolution on the world.
+this one look-up; ``clearance_grid`` caches one grid per resolution on the world, and
+``clearance_grid_upto`` a cheaper one exact only up to a given clearance.
 
 ``free_mask`` and ``connected`` are built on it: the grid nodes where a disk fits, and a
 conservative flood-fill connectivity test for a disk robot.
@@ -23,7 +24,6 @@ from collections.abc import Sequence
 
 import numpy as np
 import shapely
-from scipy import ndimage
 
 from envs.common.checks import check_positive
 from envs.common.jit import njit
@@ -35,6 +35,7 @@ __all__ = [
     "grid_clearance",
     "ClearanceGrid",
     "clearance_grid",
+    "clearance_grid_upto",
     "free_mask",
     "component_labels",
     "connected",
@@ -105,7 +106,7 @@ _SLACK = 1e-9
 
 
 @njit
-def _grid_clearance_kernel(xs, ys, seg, bounds, rings):
+def _grid_clearance_kernel(xs, ys, seg, bounds, rings, cap):
     """``clearance`` at the nodes ``(xs[ix], ys[iy])``: ``(values (ny, nx), ambiguous (ny, nx), count)``.
 
     The same floats as ``clearance`` (the distance to an edge by ``_seg_d2``, the minimum
@@ -123,6 +124,13 @@ def _grid_clearance_kernel(xs, ys, seg, bounds, rings):
     there: no crossing is in doubt); nearer, ``ambiguous`` is set and the caller asks
     shapely's ``contains_xy`` on the union, as ``clearance`` does (the value is then the wall
     term or that distance, whichever is smaller, unless shapely says inside).
+
+    With a finite ``cap`` the tiles' least upper bound starts at ``cap``, so an edge farther
+    than ``cap`` from a tile is never looked at, and a node whose nearest edge lies beyond it
+    takes the wall term alone: the same floats wherever the clearance is at most ``cap``, and
+    a value above ``cap`` elsewhere (the candidates' minimum, if the node had any, is at least
+    the whole minimum, which exceeds ``cap``; the inside test is exact there, the node being
+    farther than ``cap`` from every edge).
     ``seg`` (4, m): the obstacles' edges (start, vector), obstacle ``q``'s ring
     ``rings[q]:rings[q + 1]``.
     """
@@ -192,7 +200,7 @@ def _grid_clearance_kernel(xs, ys, seg, bounds, rings):
             cx, cy = (rx0 + rx1) / 2, (ry0 + ry1) / 2
             half = math.hypot(rx1 - rx0, ry1 - ry0) / 2  # every node is this near the centre
             # rings of buckets until the next ring lies beyond the least upper bound
-            nc, U, r = 0, np.inf, 0
+            nc, U, r = 0, cap, 0
             while True:
                 for by in range(max(ty - r, 0), min(ty + r, nty - 1) + 1):
                     ring_row = by == ty - r or by == ty + r
@@ -246,6 +254,8 @@ def _grid_clearance_kernel(xs, ys, seg, bounds, rings):
                             break
                         best = min(best, _seg_d2(px, py, cs4[c, 0], cs4[c, 1], cs4[c, 2], cs4[c, 3]))
                     de = math.sqrt(best)
+                    if de > cap and de > _SLACK:  # (within _SLACK: exact, for the inside test below)
+                        de = np.inf
                     dw = max(min(px - xmin, xmax - px, py - ymin, ymax - py), 0.0)
                     if de <= _SLACK:
                         amb[iy, ix] = True
@@ -267,11 +277,15 @@ def _grid_clearance_kernel(xs, ys, seg, bounds, rings):
     return out, amb, n_amb
 
 
-def grid_clearance(world: World, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+def grid_clearance(world: World, xs: np.ndarray, ys: np.ndarray, cap: float = math.inf) -> np.ndarray:
     """``clearance`` at the nodes of a grid, ``values[iy, ix]`` at ``(xs[ix], ys[iy])``: the same
     floats (tested), at a cost that grows with the nodes and the edges near them rather than
     their product (``benchmarks/bench_nhp.py --sizes``: the 40 m x 40 m world's 0.1 m grid took
-    0.9 s edge by edge, the larger part of a first plan there)."""
+    0.9 s edge by edge, the larger part of a first plan there).
+
+    With a finite ``cap``: the same floats wherever the clearance is at most ``cap``, and some
+    value above ``cap`` elsewhere, never looking at an edge farther than ``cap`` (0.2 ms
+    instead of 0.45 ms on a 10 m x 10 m random world at 0.1 m with ``cap`` 0.6 m)."""
     xs = np.ascontiguousarray(xs, dtype=float)
     ys = np.ascontiguousarray(ys, dtype=float)
     if not world.obstacles or len(xs) < 2 or len(ys) < 2:
@@ -280,7 +294,7 @@ def grid_clearance(world: World, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
     e = world.edges[4:]  # each obstacle's ring of edges in turn
     seg = np.ascontiguousarray(np.stack([e[:, 0, 0], e[:, 0, 1], e[:, 1, 0] - e[:, 0, 0], e[:, 1, 1] - e[:, 0, 1]]))
     rings = np.cumsum([0] + [len(o) for o in world.obstacles]).astype(np.int64)
-    values, amb, n_amb = _grid_clearance_kernel(xs, ys, seg, np.array(world.bounds, dtype=float), rings)
+    values, amb, n_amb = _grid_clearance_kernel(xs, ys, seg, np.array(world.bounds, dtype=float), rings, float(cap))
     if n_amb:  # on an edge, to the float: shapely's answer, as clearance() has it
         iy, ix = np.nonzero(amb)
         inside = shapely.contains_xy(world.union, xs[ix], ys[iy])
@@ -298,13 +312,19 @@ class ClearanceGrid:
     nearest node (``int(f + 0.5)`` of its grid coordinate ``f``); a point more than half a
     cell outside the grid has no node and every bound there is ``-inf`` (it is outside
     the bounds, where nothing is free).
+
+    A grid with a finite ``cap`` (:func:`clearance_grid_upto`) holds the clearance only where it
+    is at most ``cap``, and a value above ``cap`` elsewhere: ``values > t`` is exact for every
+    ``t <= cap``, and its lower bound reads ``min(value, cap)``, a true bound that decides
+    ``lower_bound(x, y) > t`` as the exact grid's does for every ``t < cap - res``.
     """
 
-    __slots__ = ("xs", "ys", "values", "_rows", "_reads", "res", "x0", "y0", "nx", "ny")
+    __slots__ = ("xs", "ys", "values", "_rows", "_reads", "res", "x0", "y0", "nx", "ny", "cap")
 
-    def __init__(self, world: World, resolution: float):
+    def __init__(self, world: World, resolution: float, cap: float = math.inf):
+        self.cap = float(cap)
         self.xs, self.ys = grid_axes(world, resolution)
-        self.values = grid_clearance(world, self.xs, self.ys)
+        self.values = grid_clearance(world, self.xs, self.ys, self.cap)
         for arr in (self.xs, self.ys, self.values):
             arr.flags.writeable = False
         self.res = float(resolution)
@@ -338,6 +358,8 @@ class ClearanceGrid:
             return -math.inf
         rows = self._rows
         v = rows[iy][ix] if rows is not None else self._value(ix, iy)
+        if v > self.cap:  # only known to exceed the cap
+            v = self.cap
         return v - math.hypot(fx - ix, fy - iy) * self.res
 
     def upper_bound(self, x: float, y: float) -> float:
@@ -348,6 +370,8 @@ class ClearanceGrid:
             return -math.inf
         rows = self._rows
         v = rows[iy][ix] if rows is not None else self._value(ix, iy)
+        if v > self.cap:  # only known to exceed the cap
+            return math.inf
         return v + math.hypot(fx - ix, fy - iy) * self.res
 
     def nearest_values(self, px: np.ndarray, py: np.ndarray) -> np.ndarray:
@@ -360,11 +384,42 @@ class ClearanceGrid:
 def clearance_grid(world: World, resolution: float) -> ClearanceGrid:
     """The world's :class:`ClearanceGrid` at ``resolution`` (built once, then cached on the world).
 
-    The env, the potential field, the connectivity test and the planners all ask for it
-    (about 0.3 ms on a 10 m x 10 m world at 0.1 m, 40 ms at 80 m x 80 m: ``grid_clearance``).
+    The planners, the vector envs and whatever reads the clearance itself ask for it (about
+    0.45 ms on a 10 m x 10 m world at 0.1 m, 40 ms at 80 m x 80 m: ``grid_clearance``); the
+    callers that only threshold it near the obstacles read :func:`clearance_grid_upto`.
     """
     resolution = check_positive(resolution, "resolution")
     return world.cached(("clearance", resolution), lambda: ClearanceGrid(world, resolution))
+
+
+def clearance_grid_upto(world: World, resolution: float, level: float) -> ClearanceGrid:
+    """A :class:`ClearanceGrid` of ``world`` at ``resolution`` exact wherever the clearance is at
+    most ``level`` (``values > t`` exact for ``t <= level``; its ``cap`` says how far).
+
+    The world's exact grid where it is kept, else the capped grid kept for this resolution if
+    its cap reaches ``level``, else a new one capped at ``level`` (kept): for the callers that
+    only threshold the clearance near the obstacles (a random world's reset: the connectivity
+    labels, the field's free nodes, the collision checker's quick test), which then never look
+    at an edge farther than the cap. Other callers ask :func:`clearance_grid`.
+    """
+    resolution = check_positive(resolution, "resolution")
+    exact = world.kept(("clearance", resolution))
+    if exact is not None:
+        return exact
+    kept = world.cached(("clearance_upto", resolution), dict)  # {"grid": the one with the largest cap}
+    g = kept.get("grid")
+    if g is None or g.cap < level:
+        g = kept["grid"] = ClearanceGrid(world, resolution, level)
+    return g
+
+
+def kept_clearance_upto(world: World, resolution: float, level: float) -> ClearanceGrid | None:
+    """The grid :func:`clearance_grid_upto` would return without building one, or None."""
+    exact = world.kept(("clearance", resolution))
+    if exact is not None:
+        return exact
+    g = world.kept(("clearance_upto", resolution), {}).get("grid")
+    return g if g is not None and g.cap >= level else None
 
 
 def free_mask(world: World, radius: float, resolution: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -374,13 +429,53 @@ def free_mask(world: World, radius: float, resolution: float) -> tuple[np.ndarra
     return g.xs, g.ys, g.values > radius
 
 
+@njit
+def _label4(free):
+    """``scipy.ndimage.label(free)[0]`` (4-connected, numbered from 1 in the raster order of each
+    component's first node; 0 where not free), by a flood fill from each unlabelled node in turn:
+    the same array (tested), without ndimage's call overhead, which was most of its 0.15 ms on
+    a 10 m x 10 m world at 0.1 m (``benchmarks/bench_nh_unicycle.py``'s random-world resets)."""
+    ny, nx = free.shape
+    f = free.ravel()
+    lab = np.zeros(ny * nx, np.int32)
+    stack = np.empty(ny * nx, np.int64)
+    n = 0
+    for s in range(ny * nx):
+        if lab[s] != 0 or not f[s]:
+            continue
+        n += 1
+        lab[s] = n
+        top = 0
+        stack[0] = s
+        while top >= 0:
+            c = stack[top]
+            top -= 1
+            ix = c % nx
+            if c >= nx and lab[c - nx] == 0 and f[c - nx]:
+                lab[c - nx] = n
+                top += 1
+                stack[top] = c - nx
+            if c + nx < ny * nx and lab[c + nx] == 0 and f[c + nx]:
+                lab[c + nx] = n
+                top += 1
+                stack[top] = c + nx
+            if ix > 0 and lab[c - 1] == 0 and f[c - 1]:
+                lab[c - 1] = n
+                top += 1
+                stack[top] = c - 1
+            if ix + 1 < nx and lab[c + 1] == 0 and f[c + 1]:
+                lab[c + 1] = n
+                top += 1
+                stack[top] = c + 1
+    labels = lab.reshape(ny, nx)
+    return labels
+
+
 def component_labels(world: World, radius: float, resolution: float = 0.1) -> np.ndarray:
     """``labels[iy, ix]``: the 4-connected component (from 1; 0 blocked) of each clearance-grid node
     free for a disk of ``radius`` grown by half a cell, as :func:`connected` uses them (cached)."""
-    grid = clearance_grid(world, resolution)
-    return world.cached(
-        ("labels", float(radius), grid.res), lambda: ndimage.label(grid.values > radius + grid.res / 2)[0]
-    )
+    grid = clearance_grid_upto(world, resolution, radius + resolution / 2)
+    return world.cached(("labels", float(radius), grid.res), lambda: _label4(grid.values > radius + grid.res / 2))
 
 
 def connected(
@@ -402,7 +497,8 @@ def connected(
     bx, by = (float(v) for v in list(b_xy)[:2])
     if not math.isfinite(ax + ay + bx + by):
         raise ValueError("a_xy/b_xy: points must be finite")
-    grid = clearance_grid(world, resolution)
+    # lower_bound decides "> radius" as the exact grid's would below its cap less a cell
+    grid = clearance_grid_upto(world, resolution, radius + 2 * resolution)
     labels = component_labels(world, radius, resolution)
 
     def label(x, y):

@@ -50,7 +50,7 @@ import numpy as np
 from envs.common.angles import wrap_pi_float
 from envs.common.checks import check_positive
 from envs.common.jit import njit
-from envs.navigation.clearance import clearance_grid
+from envs.navigation.clearance import clearance_grid, clearance_grid_upto
 from envs.navigation.cspace import edge_normals
 from envs.navigation.footprint import Footprint
 from envs.navigation.kinematics import arc_poses
@@ -60,6 +60,10 @@ __all__ = ["CollisionChecker", "collision_checker", "check_pose", "CLEARANCE_RES
 
 #: Resolution (m) of the clearance grid behind the quick proofs of freedom.
 CLEARANCE_RES = 0.1
+#: How far (m) beyond the footprint's circumscribed radius the quick proofs read the clearance
+#: from a capped grid (``clearance_grid_upto``): a motion of up to 0.25 m a step (the env's
+#: 2 m/s for 0.1 s is 0.2 m); a longer one reads the exact grid.
+QUICK_REACH = 0.35
 
 
 def _pad(arrays: list[np.ndarray], k: int) -> np.ndarray:
@@ -67,25 +71,52 @@ def _pad(arrays: list[np.ndarray], k: int) -> np.ndarray:
     return np.stack([np.concatenate([a, np.repeat(a[-1:], k - len(a), axis=0)]) for a in arrays])
 
 
-def _piece_arrays(pieces: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """``(_pad(pieces, kb), _pad([edge_normals(p) for p in pieces], kb))`` in a few whole-array
-    operations: the same normals, row by row (``edge_normals``' arithmetic), where the loop
-    over pieces took 0.4 ms of a random world's reset (``benchmarks/bench_nh_unicycle.py``)."""
-    counts = np.array([len(p) for p in pieces])
+@njit
+def _piece_tables_kernel(v, counts, kb):
+    # _piece_tables' arrays in one compiled pass; ok False on a zero-length edge
+    P = counts.shape[0]
+    bv = np.empty((P, kb, 2))
+    bn = np.empty((P, kb, 2))
+    bh = np.empty((P, kb))
+    bbox = np.empty((P, 4))
+    ok = True
+    first = 0
+    for p in range(P):
+        k = counts[p]
+        x0 = y0 = np.inf
+        x1 = y1 = -np.inf
+        for j in range(kb):
+            i = first + min(j, k - 1)  # the last row repeated
+            nx_, ny_ = v[first + (i - first + 1) % k, 1] - v[i, 1], -(v[first + (i - first + 1) % k, 0] - v[i, 0])
+            length = math.sqrt(nx_ * nx_ + ny_ * ny_)
+            if length > 0.0:
+                bn[p, j, 0], bn[p, j, 1] = nx_ / length, ny_ / length
+            else:
+                ok = False
+                bn[p, j, 0] = bn[p, j, 1] = 0.0
+            bv[p, j, 0], bv[p, j, 1] = v[i, 0], v[i, 1]
+            bh[p, j] = bn[p, j, 0] * v[i, 0] + bn[p, j, 1] * v[i, 1]
+            x0, x1 = min(x0, v[i, 0]), max(x1, v[i, 0])
+            y0, y1 = min(y0, v[i, 1]), max(y1, v[i, 1])
+        bbox[p, 0], bbox[p, 1], bbox[p, 2], bbox[p, 3] = x0, y0, x1, y1
+        first += k
+    return bv, bn, bh, bbox, ok
+
+
+def _piece_tables(pieces: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``(bv, bn, bh, bbox, bk)`` of the world's convex pieces for the compiled checks: the
+    vertices ``_pad(pieces, kb)`` and outward normals ``_pad([edge_normals(p) ...], kb)`` (P, kb,
+    2), each normal's support ``bh = bn . bv`` (P, kb), the pieces' boxes (P, 4) and their
+    vertex counts. The same floats as those numpy expressions (tested; ``edge_normals``'
+    arithmetic), in one compiled pass: the numpy version took 0.1-0.2 ms of a random world's
+    reset (``benchmarks/bench_nh_unicycle.py``)."""
+    counts = np.array([len(p) for p in pieces], dtype=np.int64)
     kb = int(counts.max())
-    v = np.concatenate(pieces)
-    first = np.cumsum(counts) - counts
-    j = np.arange(len(v)) - np.repeat(first, counts)
-    nxt = np.repeat(first, counts) + (j + 1) % np.repeat(counts, counts)
-    e = v[nxt] - v
-    n = np.stack([e[:, 1], -e[:, 0]], axis=1)
-    length = np.linalg.norm(n, axis=1, keepdims=True)
-    if not length.all():  # a zero-length edge: edge_normals' neighbour rule, piece by piece
-        normals = np.concatenate([edge_normals(p) for p in pieces])
-    else:
-        normals = n / length
-    rows = first[:, None] + np.minimum(np.arange(kb)[None, :], counts[:, None] - 1)  # the last row repeated
-    return v[rows], normals[rows]
+    bv, bn, bh, bbox, ok = _piece_tables_kernel(np.concatenate(pieces), counts, kb)
+    if not ok:  # a zero-length edge: edge_normals' neighbour rule, piece by piece
+        bn = _pad([edge_normals(p) for p in pieces], kb)
+        bh = np.einsum("pkd,pkd->pk", bn, bv)
+    return bv, bn, bh, bbox, counts
 
 
 _FOOTPRINT_ARRAYS: dict = {}
@@ -129,13 +160,8 @@ class CollisionChecker:
         pieces = world.convex_pieces
         self.n_pieces = len(pieces)
         if pieces:
-            self._bv, self._bn = _piece_arrays(pieces)  # (P, KB, 2) vertices, outward normals
-            self._bh = np.einsum("pkd,pkd->pk", self._bn, self._bv)  # support h_B(n) at own normals
-            self._bbox = np.stack(
-                [self._bv[..., 0].min(1), self._bv[..., 1].min(1), self._bv[..., 0].max(1), self._bv[..., 1].max(1)],
-                axis=1,
-            )
-            self._bk = np.array([len(p) for p in pieces], dtype=np.int64)
+            # (P, KB, 2) vertices, outward normals; supports h_B(n) at own normals; boxes; counts
+            self._bv, self._bn, self._bh, self._bbox, self._bk = _piece_tables(pieces)
         else:  # typed empty arrays for the compiled kernels
             self._bv = self._bn = np.zeros((0, 1, 2))
             self._bh = np.zeros((0, 1))
@@ -145,7 +171,29 @@ class CollisionChecker:
         self._start = np.zeros((1, 3))  # motion_free's start pose, refilled in place (cheaper than a new array)
         if not self.footprint.is_disk:
             self._av, self._an = _footprint_arrays(self.footprint)  # (F, KA, 2) body frame, normals
-        self.grid = clearance_grid(world, CLEARANCE_RES)
+        # the quick proofs' grid: exact up to R + QUICK_REACH, which decides "lower bound > t" as
+        # the exact grid does for every t below _quick_limit; the exact grid only when asked for
+        # (a random world's reset built the exact one in 0.45 ms, the capped one in 0.2 ms:
+        # benchmarks/bench_nh_unicycle.py)
+        self._quick = clearance_grid_upto(world, CLEARANCE_RES, self.R + QUICK_REACH)
+        self._quick_limit = self._quick.cap - CLEARANCE_RES
+        self._grid = None
+
+    @property
+    def grid(self):
+        """The world's exact :class:`~envs.navigation.clearance.ClearanceGrid` at ``CLEARANCE_RES``
+        (built on first use)."""
+        if self._grid is None:
+            self._grid = clearance_grid(self.world, CLEARANCE_RES)
+        return self._grid
+
+    def clearance_exceeds(self, x: float, y: float, level: float) -> bool:
+        """True when the clearance grid proves the clearance at ``(x, y)`` above ``level``
+        (its lower bound there: the nearest node's value minus the distance to it), as the
+        exact grid's ``lower_bound(x, y) > level``: the quick test of ``pose_free`` and
+        ``motion_free``."""
+        g = self._quick if level < self._quick_limit else self.grid
+        return g.lower_bound(x, y) > level
 
     # ------------------------------------------------------------------ public API
     def pose_free(self, pose: Any) -> bool:
@@ -153,7 +201,7 @@ class CollisionChecker:
         x, y, th = float(pose[0]), float(pose[1]), float(pose[2])
         if not math.isfinite(x + y + th):
             return False
-        if self.grid.lower_bound(x, y) > self.R + 1e-9:
+        if self.clearance_exceeds(x, y, self.R + 1e-9):
             return True
         return bool(self._free(np.array([[[x, y, th]]]), 0.0)[0])
 
@@ -165,7 +213,7 @@ class CollisionChecker:
             return False
         # every footprint point stays within R + |v| dt of (x, y) (a rotation keeps it within R
         # of the reference point's path): free if the grid bound on the clearance says so
-        if self.grid.lower_bound(x, y) > self.R + abs(v) * dt + 1e-9:
+        if self.clearance_exceeds(x, y, self.R + abs(v) * dt + 1e-9):
             return True
         n, delta = self._substeps(v, omega, dt)
         p0 = self._start

@@ -48,7 +48,7 @@ from scipy.sparse import csr_matrix
 
 from envs.common.checks import check_positive
 from envs.common.jit import njit
-from envs.navigation.clearance import clearance_grid, grid_axes
+from envs.navigation.clearance import clearance_grid, clearance_grid_upto, grid_axes, kept_clearance_upto
 from envs.navigation.worlds import World
 
 __all__ = [
@@ -165,9 +165,10 @@ def _grid_free(world: World, radius: float, resolution: float):
     def build():
         xs, ys = grid_axes(world, resolution)
         # Every other node of a kept grid twice as fine is this grid's node, to the bit (2 * 0.1
-        # is 0.2 exactly): its values are the clearance here. The env's collision checker keeps
-        # the 0.1 m grid, and computing the 0.2 m one took 0.3 ms of a random world's reset.
-        fine = world.kept(("clearance", resolution / 2))
+        # is 0.2 exactly): its values are the clearance here (up to its cap, which reaches the
+        # radius). The env's collision checker keeps the 0.1 m grid, and computing the 0.2 m one
+        # took 0.3 ms of a random world's reset.
+        fine = kept_clearance_upto(world, resolution / 2, radius)
         if (
             fine is not None
             and 2 * len(xs) - 1 <= fine.nx
@@ -177,8 +178,8 @@ def _grid_free(world: World, radius: float, resolution: float):
         ):
             values = fine.values[: 2 * len(ys) : 2, : 2 * len(xs) : 2]
         else:
-            values = clearance_grid(world, resolution).values
-        free = values > radius
+            values = clearance_grid_upto(world, resolution, radius).values
+        free = values > radius  # exact up to the grid's cap
         free.flags.writeable = False
         return xs, ys, free
 

@@ -292,7 +292,8 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
         self.collision_checker = collision_checker(world, self.footprint)
         xmin, ymin, xmax, ymax = world.bounds
         # the pose draw's bounds as arrays once: numpy converts tuples at every draw
-        self._pose_low, self._pose_high = np.array((xmin, ymin, -math.pi)), np.array((xmax, ymax, math.pi))
+        self._pose_low = np.array((xmin, ymin, -math.pi))
+        self._pose_span = np.array((xmax, ymax, math.pi)) - self._pose_low
         self._diag = math.hypot(world.width, world.height)
         self._field_radius = max(0.0, self.footprint.inscribed_radius - FIELD_RES * math.sqrt(2) - 1e-9)
 
@@ -303,8 +304,10 @@ class NHUnicycleEnv(PygameWindow, gym.Env):
         need = self.footprint.circumscribed_radius + CONNECT_RES / 2
         checker = self.collision_checker
         for _ in range(200):
-            p = self.np_random.uniform(self._pose_low, self._pose_high)
-            if checker.grid.lower_bound(p[0], p[1]) > need and checker.pose_free(p):
+            # np_random.uniform(low, high)'s numbers (numpy computes low + (high - low) * u), where
+            # uniform with array bounds took 20 us a call (benchmarks/bench_nh_unicycle.py)
+            p = self._pose_low + self._pose_span * self.np_random.random(3)
+            if checker.clearance_exceeds(p[0], p[1], need) and checker.pose_free(p):
                 return p
         return None
 

@@ -87,12 +87,28 @@ class World:
             else:  # what validate_polygon and convex_decomposition return for it (tested)
                 self.convex_pieces.append(v.copy())
             self.obstacles.append(v)
+        self._finish()
+
+    @classmethod
+    def _of_convex(cls, bounds: tuple[float, float, float, float], obstacles: list[np.ndarray], name: str) -> World:
+        """The ``World(bounds, obstacles, name)`` of obstacles known to be CCW strictly convex
+        float arrays that ``_strictly_convex`` accepts, built without checking them again: the
+        random families' draws (``_random_convex``, tested), whose check took a quarter of a
+        random world's construction (``benchmarks/bench_nh_unicycle.py``'s random-world resets)."""
+        self = cls.__new__(cls)
+        self.bounds, self.name = bounds, name
+        self.obstacles = obstacles
+        self.convex_pieces = [o.copy() for o in obstacles]
+        self._finish()
+        return self
+
+    def _finish(self) -> None:
         # shapely's polygons and their union on first use: most worlds drawn at a reset never
         # need them, and building them took 1 ms of a random world's reset
         # (benchmarks/bench_nh_unicycle.py)
         self._polygons: list[Polygon] | None = None
         self._union = None
-        xmin, ymin, xmax, ymax = b
+        xmin, ymin, xmax, ymax = self.bounds
         corners = np.array([[xmin, ymin], [xmax, ymin], [xmax, ymax], [xmin, ymax]])
         # each ring's edges v[i] -> v[i + 1], the walls' first: one gather for all rings
         rings = [corners, *self.obstacles]
@@ -338,22 +354,44 @@ def _forest(np_random=None) -> World:
     return World((0.0, 0.0, 10.0, 10.0), obstacles, name="forest")
 
 
-def _random_convex(rng, c) -> np.ndarray:
-    """One obstacle of the "random" family about centre ``c``: a rotated rectangle or a regular polygon."""
-    if rng.random() < 0.5:
-        w, h = rng.uniform(0.4, 2.5), rng.uniform(0.3, 1.2)
-        ang = rng.uniform(0, np.pi)
-        local = np.array([[-w, -h], [w, -h], [w, h], [-w, h]]) / 2
-        rot = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
-        return c + local @ rot.T
-    return _regular_polygon(c[0], c[1], rng.uniform(0.3, 0.9), int(rng.integers(3, 8)), rng.uniform(0, 2 * np.pi))
+def _random_convex(rng, lo: float, hi: float) -> np.ndarray:
+    """One obstacle of the "random" family, centred uniformly in ``[lo, hi]^2``: a rotated
+    rectangle (w 0.4-2.5 m, h 0.3-1.2 m) or a regular 3- to 7-gon of radius 0.3-0.9 m, CCW.
+
+    The numbers and the floats of ``c = rng.uniform(lo, hi, size=2)``, then ``c + local @ rot.T``
+    of the half-extents rotated by ``rng.uniform(0, pi)`` or ``_regular_polygon(*c,
+    rng.uniform(0.3, 0.9), rng.integers(3, 8), rng.uniform(0, 2 pi))`` (tested against that
+    formulation): uniform draws as numpy computes them (``low + (high - low) * rng.random()``)
+    and the vertices in scalar floats, because numpy's calls on two-to-eight-element arrays
+    took most of a random world's construction (``benchmarks/bench_nh_unicycle.py``).
+    """
+    u = rng.random(3).tolist()
+    span = hi - lo
+    cx, cy = lo + span * u[0], lo + span * u[1]
+    if u[2] < 0.5:
+        a, b, t = rng.random(3).tolist()
+        hw, hh = (0.4 + (2.5 - 0.4) * a) / 2, (0.3 + (1.2 - 0.3) * b) / 2
+        ang = math.pi * t
+        ca, sa = math.cos(ang), math.sin(ang)
+        # c + local @ rot.T, row by row: x' = lx ca - ly sa, y' = lx sa + ly ca
+        local = np.array([[-hw, -hh], [hw, -hh], [hw, hh], [-hw, hh]])
+        return np.array([cx, cy]) + local @ np.array([[ca, sa], [-sa, ca]])
+    r = 0.3 + (0.9 - 0.3) * rng.random()
+    k = int(rng.integers(3, 8))
+    phase = 2 * math.pi * rng.random()
+    step = 2 * math.pi
+    pts = []
+    for i in range(k):
+        ai = phase + step * i / k
+        pts.append((cx + r * math.cos(ai), cy + r * math.sin(ai)))
+    return np.array(pts)
 
 
 def _random(np_random=None) -> World:
     rng = np_random if np_random is not None else np.random.default_rng()
     n = int(rng.integers(5, 11))
-    obstacles = [_random_convex(rng, rng.uniform(1.0, 9.0, size=2)) for _ in range(n)]
-    return World((0.0, 0.0, 10.0, 10.0), obstacles, name="random")
+    obstacles = [_random_convex(rng, 1.0, 9.0) for _ in range(n)]
+    return World._of_convex((0.0, 0.0, 10.0, 10.0), obstacles, name="random")
 
 
 #: Obstacles per square metre of :func:`square_world` (about 7% of the area covered).
@@ -392,11 +430,11 @@ def square_world(side: float, seed=None, density: float = SQUARE_DENSITY) -> Wor
     obstacles = []
     for _ in range(int(round(density * side * side))):
         while True:
-            o = _random_convex(rng, rng.uniform(1.0, side - 1.0, size=2))
+            o = _random_convex(rng, 1.0, side - 1.0)
             if np.hypot(*(o[:, None, :] - corners[None]).transpose(2, 0, 1)).min() > _SQUARE_CLEAR:
                 break
         obstacles.append(o)
-    return World((0.0, 0.0, side, side), obstacles, name="square")
+    return World._of_convex((0.0, 0.0, side, side), obstacles, name="square")
 
 
 def s_corridor_world(seed=None, gap: float = 1.5, n_walls: int = 3) -> World:
