@@ -8,7 +8,14 @@ import numpy as np
 import pytest
 
 import envs  # noqa: F401
-from envs.navigation.lidar import lidar_cell_tables, lidar_cells_kernel, lidar_kernel, lidar_tables
+from envs.navigation.lidar import (
+    lidar_cell_tables,
+    lidar_cell_unions,
+    lidar_cells_kernel,
+    lidar_kernel,
+    lidar_tables,
+    lidar_union_kernel,
+)
 from envs.navigation.observations import vector_observation_kernel
 from envs.navigation.worlds import World, make_world
 from envs.vector.nh_unicycle import NHUnicycleVectorEnv
@@ -35,6 +42,16 @@ def test_cell_lidar_equals_lidar_kernel_bit_for_bit(name, n_rays, max_range):
         a = lidar_kernel(x, y, th, seg, rays, max_range, starts)
         b = lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, *tables)
         np.testing.assert_array_equal(a, b, err_msg=f"{name} pose {(x, y, th)}")
+        c = _union(x, y, th, w, seg, rays, max_range, starts)
+        np.testing.assert_array_equal(a, c, err_msg=f"{name} pose {(x, y, th)}")
+
+
+def _union(x, y, th, world, seg, rays, max_range, starts):
+    """``lidar_union_kernel``'s ranges, from the tables of one world stacked as the vector env stacks them."""
+    tables = lidar_cell_tables(world, max_range) + lidar_cell_unions(world, max_range)
+    out, work, hits = np.empty(rays.shape[1]), np.empty((4, rays.shape[1])), np.empty((4, 8))
+    stacked = [t[None] for t in tables]
+    return lidar_union_kernel(x, y, th, 0, seg[None], rays, max_range, starts[None], *stacked, out, work, hits)
 
 
 def test_overlapping_walls_are_replayed_not_guessed():
@@ -51,10 +68,9 @@ def test_overlapping_walls_are_replayed_not_guessed():
     tables = lidar_cell_tables(w, 6.0)
     for x, y in [(8.5, 5.0), (9.0, 4.2), (8.0, 6.1)]:
         for th in np.linspace(-math.pi, math.pi, 17):
-            np.testing.assert_array_equal(
-                lidar_cells_kernel(x, y, th, seg, rays, 6.0, starts, *tables),
-                lidar_kernel(x, y, th, seg, rays, 6.0, starts),
-            )
+            ref = lidar_kernel(x, y, th, seg, rays, 6.0, starts)
+            np.testing.assert_array_equal(lidar_cells_kernel(x, y, th, seg, rays, 6.0, starts, *tables), ref)
+            np.testing.assert_array_equal(_union(x, y, th, w, seg, rays, 6.0, starts), ref)
 
 
 def test_tables_mark_obstacle_cells_and_keep_few_edges():

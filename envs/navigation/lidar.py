@@ -15,7 +15,8 @@ shorter than an edge's distance skips it; the tests are multiplied out, so only 
 divides. The ranges agree with the rays x edges reference (``tests/reference_kernels.py``)
 to 1e-12 (tests). ``lidar_cells_kernel`` gives the same ranges to the bit from per-world
 tables of candidate edges by cell and direction sector (``lidar_cell_tables``, about 40 ms
-to build on the maze): a ray tests one or two edges; the vector env uses it with many envs.
+to build on the maze): a ray tests one or two edges. With many envs the vector env reads
+``lidar_union_kernel``: each ray against its cell's ~10 edges in vectorised loops, the same ranges.
 
 >>> from envs.navigation.worlds import World
 >>> lidar(World((0, 0, 10, 10), []), (5.0, 5.0, 0.0), n_rays=4, max_range=20.0).tolist()
@@ -33,7 +34,15 @@ from envs.common.checks import check_int, check_positive
 from envs.common.jit import njit
 from envs.navigation.worlds import World
 
-__all__ = ["lidar", "lidar_tables", "lidar_kernel", "lidar_cell_tables", "lidar_cells_kernel"]
+__all__ = [
+    "lidar",
+    "lidar_tables",
+    "lidar_kernel",
+    "lidar_cell_tables",
+    "lidar_cells_kernel",
+    "lidar_cell_unions",
+    "lidar_union_kernel",
+]
 
 
 def lidar_tables(world: World, n_rays: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -486,4 +495,186 @@ def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets
             if i == 0 or (tj < best * denom if denom > 0.0 else tj > best * denom):
                 best = tj / denom
         out[k] = best
+    return out
+
+
+def lidar_cell_unions(world: World, max_range: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(uoff, uent)`` for :func:`lidar_union_kernel`, cached on the world: ``uent[uoff[c]:uoff[c + 1]]``
+    (int32) are the edges of cell ``c``'s lists in :func:`lidar_cell_tables` over all its sectors,
+    each once, in index order (about 10 a cell on the maze, 64 bytes: one or two cache lines
+    a pose, where the sector lists spread a pose's rays over ~20)."""
+
+    def build():
+        _, cpar, offsets, entries, _ = lidar_cell_tables(world, max_range)
+        S = int(cpar[3])
+        cells = (len(offsets) - 1) // S
+        uoff = np.zeros(cells + 1, dtype=np.int64)
+        parts = []
+        for c in range(cells):
+            u = np.unique(entries[offsets[c * S] : offsets[(c + 1) * S]])
+            parts.append(u)
+            uoff[c + 1] = uoff[c] + len(u)
+        uent = np.concatenate(parts) if parts else np.zeros(0, dtype=np.int32)
+        return uoff.astype(np.int32), uent.astype(np.int32)
+
+    return world.cached(("lidar_unions", float(max_range)), build)
+
+
+@njit
+def _cell_ray(x, y, rx, ry, q, w, seg, max_range, n_walls, offsets, entries, lbs, eps, hits):
+    """:func:`lidar_cells_kernel`'s work for one ray ``(rx, ry)`` from its list ``q`` in the stacked tables of
+    world ``w`` (indexed in place: a view costs numba a reference count), or -1.0 where
+    ``lidar_kernel`` itself must answer; ``hits`` (4, 8) its scratch."""
+    best, nh = max_range, 0
+    for i in range(offsets[w, q], offsets[w, q + 1]):
+        if lbs[w, i] > best + 2.0 * eps:
+            break
+        j = entries[w, i]
+        wx, wy = seg[w, 0, j] - x, seg[w, 1, j] - y
+        ex, ey = seg[w, 2, j], seg[w, 3, j]
+        tj = wx * ey - wy * ex
+        if j >= n_walls and tj >= 0.0:
+            continue
+        denom = rx * ey - ry * ex
+        num = wx * ry - wy * rx
+        if denom > 0.0:
+            if tj < 0.0 or num < 0.0 or num > denom:
+                continue
+        elif denom < 0.0:
+            if tj > 0.0 or num > 0.0 or num < denom:
+                continue
+        else:
+            continue
+        t = tj / denom
+        if t <= best + 2.0 * eps:
+            if nh == hits.shape[1]:
+                return -1.0
+            hits[0, nh], hits[1, nh] = t, j
+            nh += 1
+            best = min(best, t)
+    if nh == 0:
+        return max_range
+    if max_range - best <= 2.0 * eps:
+        return -1.0
+    if nh == 1:
+        return best
+    m = 0  # the hits within eps of the smallest, in lidar_kernel's order
+    for i in range(nh):
+        if hits[0, i] <= best + eps:
+            j = int(hits[1, i])
+            d = _edge_distance2(x, y, seg[w, 0, j], seg[w, 1, j], seg[w, 2, j], seg[w, 3, j])
+            p = m
+            while p > 0 and (hits[3, p - 1] > d or (hits[3, p - 1] == d and hits[2, p - 1] > j)):
+                hits[2, p], hits[3, p] = hits[2, p - 1], hits[3, p - 1]
+                p -= 1
+            hits[2, p], hits[3, p] = j, d
+            m += 1
+        elif hits[0, i] <= best + 2.0 * eps:
+            return -1.0
+    best = max_range
+    for i in range(m):
+        j = int(hits[2, i])
+        wx, wy = seg[w, 0, j] - x, seg[w, 1, j] - y
+        tj = wx * seg[w, 3, j] - wy * seg[w, 2, j]
+        denom = rx * seg[w, 3, j] - ry * seg[w, 2, j]
+        if i == 0 or (tj < best * denom if denom > 0.0 else tj > best * denom):
+            best = tj / denom
+    return best
+
+
+@njit
+def lidar_union_kernel(
+    x, y, th, w, seg, rays, max_range, starts, ok, cpar, offsets, entries, lbs, uoff, uent, out, work, hits
+):
+    """:func:`lidar_cells_kernel`'s ranges (so :func:`lidar_kernel`'s, to the bit) of world ``w`` of stacked
+    tables (``seg``, ``starts``, the cell tables and :func:`lidar_cell_unions`, each with a leading
+    world axis, as the vector env keeps them) into ``out`` (K,), with the scratch ``work`` (4, K)
+    and ``hits`` (4, 8): every ray is tested against every edge of the point's cell, in loops
+    over the rays that the compiler vectorises.
+
+    A superset of a ray's sector list changes nothing where the nearest hit stands clear: the
+    extra edges' hits are real hits of ``lidar_kernel``'s too, so never nearer than its answer.
+    Each ray keeps its two smallest hits; a ray whose smallest lies more than the cell kernel's
+    margin ``2 eps`` below the next one and below ``max_range`` takes it (``tj / denom``, the
+    same division), one without a hit within ``max_range + 2 eps`` takes ``max_range``, and the
+    others (ties at vertices, hits near ``max_range``) go through the cell kernel's own per-ray
+    replay of their sector list (``_cell_ray``). Why (``benchmarks.bench_vector_nh``, 1024 envs on
+    the maze): the sector lists spread a pose's reads over ~20 cache lines of 2.5 MB of tables
+    (missed beside the envs' fields) and their loops of 0-8 entries mispredicted; the tables are
+    indexed in place, since each view of a slot cost numba a reference count (11 a pose). On one
+    thread the observations of a step went from about 1.4 ms to 1.05 ms (1024 poses alone: the
+    sector kernel 0.95 ms, this one 0.63 ms; a view-taking draft of it 0.74 ms)."""
+    nx, ny = int(cpar[w, 4]), int(cpar[w, 5])
+    fx, fy = (x - cpar[w, 0]) / cpar[w, 2], (y - cpar[w, 1]) / cpar[w, 2]
+    if not (fx >= 0.0 and fy >= 0.0 and fx < nx and fy < ny) or not ok[w, int(fy), int(fx)]:
+        out[:] = lidar_kernel(x, y, th, seg[w], rays, max_range, starts[w])
+        return out
+    cell = int(fy) * nx + int(fx)
+    K = rays.shape[1]
+    n_walls = starts[w, 1]
+    eps = 1e-9 * (1.0 + max_range)
+    c, s = math.cos(th), math.sin(th)
+    for k in range(K):  # rows: ray x, ray y, smallest hit, second smallest
+        work[0, k] = c * rays[0, k] - s * rays[1, k]
+        work[1, k] = s * rays[0, k] + c * rays[1, k]
+        work[2, k] = np.inf
+        work[3, k] = np.inf
+    for i in range(uoff[w, cell], uoff[w, cell + 1]):
+        j = uent[w, i]
+        wx, wy = seg[w, 0, j] - x, seg[w, 1, j] - y
+        ex, ey = seg[w, 2, j], seg[w, 3, j]
+        tj = wx * ey - wy * ex
+        if j >= n_walls and tj >= 0.0:  # a back face (the point is outside every obstacle)
+            continue
+        # the cell kernel's tests of t >= 0 and 0 <= u <= 1, multiplied out, with the sign of
+        # tj (one for every ray) taken out of the loop
+        if tj < 0.0:
+            for k in range(K):
+                denom = work[0, k] * ey - work[1, k] * ex
+                num = wx * work[1, k] - wy * work[0, k]
+                t = tj / denom if (denom < 0.0) & (num <= 0.0) & (num >= denom) else np.inf
+                work[3, k] = min(work[3, k], max(work[2, k], t))
+                work[2, k] = min(work[2, k], t)
+        elif tj > 0.0:
+            for k in range(K):
+                denom = work[0, k] * ey - work[1, k] * ex
+                num = wx * work[1, k] - wy * work[0, k]
+                t = tj / denom if (denom > 0.0) & (num >= 0.0) & (num <= denom) else np.inf
+                work[3, k] = min(work[3, k], max(work[2, k], t))
+                work[2, k] = min(work[2, k], t)
+        else:
+            for k in range(K):
+                denom = work[0, k] * ey - work[1, k] * ex
+                num = wx * work[1, k] - wy * work[0, k]
+                hit = ((denom > 0.0) & (num >= 0.0) & (num <= denom)) | ((denom < 0.0) & (num <= 0.0) & (num >= denom))
+                t = tj / denom if hit else np.inf
+                work[3, k] = min(work[3, k], max(work[2, k], t))
+                work[2, k] = min(work[2, k], t)
+    hi, gap = max_range + 2.0 * eps, 2.0 * eps
+    hard = 0
+    for k in range(K):
+        a, b = work[2, k], work[3, k]
+        clear = (max_range - a > gap) & (b > a + gap)
+        out[k] = a if clear else max_range
+        hard += ~clear & (a <= hi)
+    if hard:  # ties and hits near max_range: the cell kernel's replay, ray by ray
+        S = int(cpar[w, 3])
+        base = cell * S
+        base_end = base + S
+        thw = th * S / (2.0 * math.pi)  # lidar_cells_kernel's sectors, the same arithmetic
+        s0 = math.floor(thw)
+        frac, sk = thw - s0, S / K
+        base += int(s0) % S
+        for k in range(K):
+            a, b = work[2, k], work[3, k]
+            if a <= hi and not ((max_range - a > gap) & (b > a + gap)):
+                q = base + int(frac + k * sk)
+                if q >= base_end:
+                    q -= S
+                rx, ry = work[0, k], work[1, k]
+                r = _cell_ray(x, y, rx, ry, q, w, seg, max_range, n_walls, offsets, entries, lbs, eps, hits)
+                if r < 0.0:
+                    out[:] = lidar_kernel(x, y, th, seg[w], rays, max_range, starts[w])
+                    return out
+                out[k] = r
     return out

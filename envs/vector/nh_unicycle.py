@@ -17,7 +17,7 @@ from envs.common.checks import check_int
 from envs.navigation.collision import check_pose, collision_checker
 from envs.navigation.distance_field import DistanceField, field_shape, precompute_distance_rows, write_distance_fields
 from envs.navigation.kinematics import action_masks_after, action_velocities
-from envs.navigation.lidar import lidar_cell_tables, lidar_tables
+from envs.navigation.lidar import lidar_cell_tables, lidar_cell_unions, lidar_tables
 from envs.navigation.nh_unicycle import FIELD_RES, REWARD_TERMS, NHUnicycleEnv
 from envs.navigation.observations import DictObservation
 from envs.navigation.worlds import World, is_shared_layout, make_world
@@ -59,8 +59,8 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
     ``envs.navigation.distance_field`` and the observation kernel of ``envs.navigation.observations``. From the
     same world, start, goal and actions it returns the single env's observations, rewards,
     flags and infos exactly (``tests/test_vector_nh_unicycle.py``). With 128 envs or more the lidar
-    reads per-world cell tables (``envs.navigation.lidar.lidar_cells_kernel``, the same ranges to the bit,
-    ``tests/test_lidar_cells.py``).
+    reads per-world cell tables (``envs.navigation.lidar.lidar_union_kernel``: each ray against the
+    edges of its cell, the same ranges to the bit, ``tests/test_lidar_cells.py``).
 
     ## Spaces, rewards, episode end, info
     The single env's, batched (``batch_space``; ``info`` as ``SyncVectorEnv`` batches it, with
@@ -218,9 +218,10 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         self._cells = self._cell_tables()
 
     def _cell_tables(self) -> tuple:
-        """The lidar's cell tables of every slot, stacked (``envs.navigation.lidar.lidar_cell_tables``). Worth their
-        build (about 40 ms on the maze) only with many envs; otherwise every cell is marked unclear, so
-        that ``lidar_kernel`` answers."""
+        """The lidar's cell tables of every slot and their per-cell edge sets, stacked
+        (``envs.navigation.lidar.lidar_cell_tables``, ``lidar_cell_unions``). Worth their build (about 40 ms
+        on the maze) only with many envs; otherwise every cell is marked unclear, so that
+        ``lidar_kernel`` answers."""
         if self.num_envs < _PRECOMPUTE_ENVS or self._dict_obs:
             blocked = (
                 np.zeros((1, 1), dtype=bool),
@@ -228,16 +229,19 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
                 np.zeros(2, dtype=np.int32),
                 np.zeros(1, dtype=np.int32),
                 np.zeros(1, dtype=np.float32),
+                np.zeros(2, dtype=np.int32),
+                np.zeros(1, dtype=np.int32),
             )
             tabs = [blocked] * len(self._slots)
         else:
-            tabs = [lidar_cell_tables(w, self.env.max_range) for w in self._slots]
+            r = self.env.max_range
+            tabs = [lidar_cell_tables(w, r) + lidar_cell_unions(w, r) for w in self._slots]
         ok = _stack([t[0] for t in tabs], False)
-        n = [max(len(t[k]) for t in tabs) for k in (2, 3, 4)]
+        n = [max(len(t[k]) for t in tabs) for k in range(2, 7)]
         return (
             ok,
             np.stack([t[1] for t in tabs]),
-            *(np.stack([_pad_rows(t[k], n[k - 2], 0) for t in tabs]) for k in (2, 3, 4)),
+            *(np.stack([_pad_rows(t[k], n[k - 2], 0) for t in tabs]) for k in range(2, 7)),
         )
 
     def env_world(self, i: int) -> World:

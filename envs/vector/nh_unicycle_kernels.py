@@ -18,7 +18,7 @@ from envs.common.jit import njit
 from envs.navigation.collision import sweep_substeps, swept_free
 from envs.navigation.distance_field import field_at_kernel
 from envs.navigation.kinematics import arc_end, arc_poses
-from envs.navigation.lidar import lidar_cells_kernel
+from envs.navigation.lidar import lidar_union_kernel
 from envs.navigation.observations import observation_from_ranges
 
 __all__ = ["step_kernel", "observe_kernel", "start_state"]
@@ -134,7 +134,7 @@ def step_kernel(
     apart (the kernel releases the GIL); the scratch (a start pose, the lidar's buffers) is the
     block's, allocated once."""
     p0 = np.empty((1, 3))
-    scratch = (np.empty(rays.shape[1]), np.empty((4, 8)))
+    scratch = (np.empty(rays.shape[1]), np.empty((4, rays.shape[1])), np.empty((4, 8)))
     for i in range(lo, hi):
         if not mask[i]:
             continue
@@ -193,31 +193,35 @@ def step_kernel(
 @njit
 def _observe_one(i, w, x, y, th, goal, obs, seg, rays, max_range, starts, diag, cells, scratch):
     """The single env's observation (``vector_observation_kernel``) of env ``i``, its lidar from the
-    cell tables (``envs.navigation.lidar.lidar_cells_kernel``: the same ranges to the bit), written into
-    ``obs[i]`` through the caller's ``scratch`` (ranges, hits)."""
-    ok, cpar, offsets, entries, lbs = cells
-    ranges = lidar_cells_kernel(
+    cell tables (``envs.navigation.lidar.lidar_union_kernel``: the same ranges to the bit), written into
+    ``obs[i]`` through the caller's ``scratch`` (ranges, the rays' work, hits)."""
+    ok, cpar, offsets, entries, lbs, uoff, uent = cells
+    ranges = lidar_union_kernel(
         x,
         y,
         th,
-        seg[w],
+        w,
+        seg,
         rays,
         max_range,
-        starts[w],
-        ok[w],
-        cpar[w],
-        offsets[w],
-        entries[w],
-        lbs[w],
+        starts,
+        ok,
+        cpar,
+        offsets,
+        entries,
+        lbs,
+        uoff,
+        uent,
         scratch[0],
         scratch[1],
+        scratch[2],
     )
     observation_from_ranges(ranges, x, y, th, goal[i, 0], goal[i, 1], goal[i, 2], max_range, diag[w], obs[i])
 
 
 @njit
 def observe_kernel(idx, pose, goal, wid, obs, seg, rays, max_range, starts, diag, cells):
-    scratch = (np.empty(rays.shape[1]), np.empty((4, 8)))
+    scratch = (np.empty(rays.shape[1]), np.empty((4, rays.shape[1])), np.empty((4, 8)))
     for i in idx:
         _observe_one(
             i, wid[i], pose[i, 0], pose[i, 1], pose[i, 2], goal, obs, seg, rays, max_range, starts, diag, cells, scratch
