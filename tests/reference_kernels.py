@@ -294,3 +294,21 @@ def piece_tables(pieces):
     bh = np.einsum("pkd,pkd->pk", bn, bv)
     bbox = np.stack([bv[..., 0].min(1), bv[..., 1].min(1), bv[..., 0].max(1), bv[..., 1].max(1)], axis=1)
     return bv, bn, bh, bbox, np.array([len(p) for p in pieces])
+
+
+def lidar_tables(world, n_rays):
+    """``envs.navigation.lidar.lidar_tables`` by numpy: the edges' starts and vectors, each ring's
+    box by min and max over its edges, the ray directions."""
+    e = world.edges
+    d = e[:, 1] - e[:, 0]
+    starts = np.cumsum([0, 4] + [len(o) for o in world.obstacles]).astype(np.int64)
+    ring = np.repeat(np.arange(len(starts) - 1), np.diff(starts))
+    boxes = np.array(
+        [
+            [e[a:b, :, 0].min(), e[a:b, :, 1].min(), e[a:b, :, 0].max(), e[a:b, :, 1].max()]
+            for a, b in zip(starts[:-1], starts[1:])
+        ]
+    )
+    seg = np.concatenate([np.stack([e[:, 0, 0], e[:, 0, 1], d[:, 0], d[:, 1]]), boxes[ring].T])
+    phi = 2 * np.pi * np.arange(n_rays) / n_rays
+    return seg, np.stack([np.cos(phi), np.sin(phi)]), starts

@@ -311,3 +311,19 @@ def test_quick_proofs_from_the_capped_grid_decide_as_the_exact_grid(fp):
         want = [[exact.lower_bound(x, y) > t for t in (cc.R, cc.R + 0.2, cc.R + 0.5, 3.0)] for x, y in pts]
         assert got == want
         assert cc.grid is exact
+
+
+def test_lidar_tables_equal_numpy_reference():
+    from envs.navigation.lidar import lidar_tables
+
+    worlds = [make_world(n) for n in ("empty", "maze", "forest", "bugtrap")]
+    worlds += [make_world("random", np.random.default_rng(s)) for s in range(20)]
+    worlds.append(
+        World((-3.0, 2.0, 7.3, 5.1), [[(0, 3), (2, 3), (2, 4.05), (0, 4.05)], [(1, 3.5), (3, 3.5), (3, 4.5)]])
+    )
+    for w in worlds:
+        for n_rays in (1, 5, 32):
+            got, want = lidar_tables(w, n_rays), ref.lidar_tables(w, n_rays)
+            for a, b in zip(got, want):
+                assert a.shape == b.shape and a.dtype == b.dtype and a.flags.c_contiguous
+                np.testing.assert_array_equal(a, b)

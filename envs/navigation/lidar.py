@@ -25,6 +25,7 @@ to build on the maze): a ray tests one or two edges. With many envs the vector e
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
@@ -45,6 +46,37 @@ __all__ = [
 ]
 
 
+@njit
+def _segment_table(e, starts):
+    """``lidar_tables``' ``seg`` (8, M) from the edges ``e`` (M, 2, 2): starts and vectors, then
+    the box of each edge's ring (its edges start at its vertices), so that a far or outside
+    ring is skipped whole. Compiled: in numpy, a tenth of a random world's reset
+    (``benchmarks/bench_nh_unicycle.py``)."""
+    m = e.shape[0]
+    seg = np.empty((8, m))
+    for j in range(m):
+        seg[0, j], seg[1, j] = e[j, 0, 0], e[j, 0, 1]
+        seg[2, j], seg[3, j] = e[j, 1, 0] - e[j, 0, 0], e[j, 1, 1] - e[j, 0, 1]
+    for r in range(starts.shape[0] - 1):
+        x0 = y0 = np.inf
+        x1 = y1 = -np.inf
+        for j in range(starts[r], starts[r + 1]):
+            x0, x1 = min(x0, e[j, 0, 0]), max(x1, e[j, 0, 0])
+            y0, y1 = min(y0, e[j, 0, 1]), max(y1, e[j, 0, 1])
+        for j in range(starts[r], starts[r + 1]):
+            seg[4, j], seg[5, j], seg[6, j], seg[7, j] = x0, y0, x1, y1
+    return seg
+
+
+@functools.lru_cache(maxsize=16)
+def _ray_directions(n_rays: int) -> np.ndarray:
+    """(2, n_rays): the body-frame ray directions, the same for every world (read-only)."""
+    phi = 2 * np.pi * np.arange(n_rays) / n_rays
+    rays = np.ascontiguousarray(np.stack([np.cos(phi), np.sin(phi)]))
+    rays.flags.writeable = False
+    return rays
+
+
 def lidar_tables(world: World, n_rays: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(seg, rays, starts)`` for :func:`lidar_kernel`, cached on the world per ray count.
 
@@ -55,29 +87,9 @@ def lidar_tables(world: World, n_rays: int) -> tuple[np.ndarray, np.ndarray, np.
     """
 
     def build():
-        e = world.edges
-        d = e[:, 1] - e[:, 0]
-        phi = 2 * np.pi * np.arange(n_rays) / n_rays
         # packed into few arrays: numba's dispatch cost grows with the number of arguments
         starts = np.cumsum([0, 4] + [len(o) for o in world.obstacles]).astype(np.int64)
-        # rows 4..7: the bounding box of each edge's ring, so that a far or outside ring is
-        # skipped whole
-        ring = np.repeat(np.arange(len(starts) - 1), np.diff(starts))
-        box = (
-            np.array(
-                [
-                    [e[a:b, :, 0].min(), e[a:b, :, 1].min(), e[a:b, :, 0].max(), e[a:b, :, 1].max()]
-                    for a, b in zip(starts[:-1], starts[1:])
-                ]
-            )
-            .reshape(-1, 4)[ring]
-            .T
-        )
-        return (
-            np.ascontiguousarray(np.concatenate([np.stack([e[:, 0, 0], e[:, 0, 1], d[:, 0], d[:, 1]]), box])),
-            np.ascontiguousarray(np.stack([np.cos(phi), np.sin(phi)])),
-            starts,
-        )
+        return _segment_table(world.edges, starts), _ray_directions(n_rays), starts
 
     return world.cached(("lidar", n_rays), build)
 
