@@ -8,8 +8,9 @@ reset of each: on a named layout it computes the layout's distance rows once per
 after which a cold reset costs what a warm one does; a random world is drawn at each
 reset, cold or warm). Rounds
 alternate between the two so that a load change on a shared machine affects both; the
-median over rounds is reported. The issue's goal: NHUnicycle-v0 with 32 rays at >= 0.5x
-CartPole-v1's steps/s.
+median over rounds is reported. The goals: NHUnicycle-v0 with 32 rays at >= 0.5x
+CartPole-v1's steps/s, and a reset that draws a new random world at <= 1.5 ms, cold or warm
+(printed also in CartPole-v1 steps of the same run, which follow the machine's load).
 
 Run: ``python -m benchmarks.bench_nh_unicycle [--steps N] [--rounds R]``.
 """
@@ -27,6 +28,8 @@ import envs  # noqa: F401  (registers NHUnicycle-v0)
 from envs.common.jit import HAVE_NUMBA
 
 GOAL_RATIO = 0.5
+#: A reset that draws a new random world, at most (ms), cold or warm.
+RESET_GOAL_MS = 1.5
 
 
 def run(env_id: str, steps: int, seed: int = 0, **kwargs) -> dict:
@@ -114,6 +117,20 @@ def main(argv: list[str] | None = None) -> dict:
         "first resets of a process (cold), ms each: "
         + "; ".join(f"{k}: {ms:.2f} over {args.warmup} (the very first {first[k]:.0f})" for k, ms in cold.items())
     )
+    # the reset goals, also in CartPole-v1 steps of this run: a figure that follows the load less
+    # than milliseconds do (1.5 ms is 180 steps of an idle machine's 8.4 us)
+    cart_us = med("CartPole-v1", "step_us")
+    rnd = "NHUnicycle-v0 random world, discrete"
+    warm_ms = med(rnd, "reset_ms")
+    ok = max(warm_ms, cold[rnd]) <= RESET_GOAL_MS
+    maze = "NHUnicycle-v0 maze, discrete"
+    print(
+        f"a new random world's reset: {warm_ms:.2f} ms warm, {cold[rnd]:.2f} ms cold "
+        f"({1e3 * warm_ms / cart_us:.0f} / {1e3 * cold[rnd] / cart_us:.0f} CartPole-v1 steps; "
+        f"goal <= {RESET_GOAL_MS} ms: {'met' if ok else 'NOT met'}); the maze's first resets "
+        f"{cold[maze]:.2f} ms against {med(maze, 'reset_ms'):.2f} ms later"
+    )
+    summary["random_reset_ms"], summary["random_reset_cold_ms"] = warm_ms, cold[rnd]
     return summary
 
 
