@@ -52,3 +52,32 @@ def test_validate_polygon_orients_and_drops_repeats():
 def test_validate_polygon_names_argument(bad, match):
     with pytest.raises(ValueError, match=f"thing: .*{match}"):
         validate_polygon(bad, "thing")
+
+
+def _same_cycle(a, b):
+    """``a`` and ``b`` the same rows in the same cyclic order."""
+    if len(a) != len(b):
+        return False
+    starts = [i for i in range(len(b)) if (b[i] == a[0]).all()]
+    return len(starts) == 1 and np.array_equal(np.roll(b, -starts[0], axis=0), a)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.integers(0, 2**31))
+def test_compiled_hull_is_shapelys_cycle(seed):
+    # convex_hull_cycle: convex_hull's vertices in its cyclic order, on random parts, random
+    # points, points on a coarse grid (collinear and repeated ones) and the named parts
+    from envs.common.geometry import convex_hull_cycle
+
+    rng = np.random.default_rng(seed)
+    sets = [random_part(rng), rng.normal(size=(int(rng.integers(3, 30)), 2))]
+    sets.append(rng.integers(0, 4, size=(int(rng.integers(4, 20)), 2)).astype(float) * 0.25)
+    sets += list(PARTS.values()) if seed % 50 == 0 else []
+    for pts in sets:
+        try:
+            want = convex_hull(pts)
+        except ValueError:
+            with pytest.raises(ValueError, match="collinear"):
+                convex_hull_cycle(pts)
+            continue
+        assert _same_cycle(convex_hull_cycle(pts), want)

@@ -233,3 +233,55 @@ def test_repeated_vertices_dropped_and_winding_free():
     a, b, c = push_function(sq), push_function(rep), push_function(sq[::-1])
     np.testing.assert_allclose(a.stable, b.stable)
     np.testing.assert_allclose(a.stable, c.stable)
+
+
+def test_checked_models_of_random_parts_equal_the_validated_ones():
+    """``random_part``'s polygons are valid by construction: ``validate_part`` gives them back
+    with ``part_centroid`` (GEOS's centroid), and the model built from them with
+    ``checked=True`` is the validated one, to the float."""
+    from shapely.geometry import Polygon
+
+    from envs.orienting.part_model import PartModel, resolve_part
+    from envs.orienting.parts import part_centroid, random_part
+
+    rng = np.random.default_rng(3)
+    for i in range(400):
+        v = random_part(rng)
+        c = part_centroid(v)
+        sv, sc = resolve_part(v)
+        assert np.array_equal(sv, v) and np.array_equal(sc, c)
+        assert np.array_equal(c, np.array(Polygon(v).centroid.coords[0]))
+        for mode in ("push", "squeeze") if i % 4 == 0 else ("push",):
+            a = PartModel.build(v, None, mode, 72)
+            b = PartModel.build(v, c, mode, 72, checked=True)
+            F, G = a.transfer, b.transfer
+            assert F.step_starts == G.step_starts and F.step_values == G.step_values and F.period == G.period
+            assert np.array_equal(F.stable, G.stable) and np.array_equal(F.unstable, G.unstable)
+            assert np.array_equal(a.potential_obs, b.potential_obs) and a.goldberg_pushes == b.goldberg_pushes
+            r = F.potential
+            np.testing.assert_array_equal(r.on_grid(72), r(2 * np.pi * np.arange(72) / 72))
+    for name in PARTS:  # the named parts' centroids too
+        v, c = resolve_part(name)
+        assert np.array_equal(c, np.array(Polygon(v).centroid.coords[0]))
+
+
+def test_bad_parts_still_raise_through_the_public_paths():
+    from envs.orienting.part_model import PartModel, resolve_part
+    from envs.orienting.radius import radius_function
+    from envs.orienting.transfer import push_function, transfer_function
+
+    bow = np.array([[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]])  # self-intersecting
+    for call in (
+        lambda: radius_function(bow),
+        lambda: push_function(bow),
+        lambda: transfer_function(bow, None, "squeeze"),
+        lambda: PartModel.build(bow, None, "push", 8),
+    ):
+        with pytest.raises(ValueError, match="vertices"):
+            call()
+    with pytest.raises(ValueError, match="part"):
+        resolve_part(bow)
+    with pytest.raises(ValueError, match="com"):
+        PartModel.build(PARTS["square"], np.array([5.0, 5.0]), "push", 8)
+    with pytest.raises(ValueError, match="com"):
+        radius_function(PARTS["square"], checked=True)  # checked takes validate_part's com

@@ -15,7 +15,9 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.polygon import orient
 
-__all__ = ["validate_polygon", "convex_hull", "convex_decomposition", "is_convex_polygon"]
+from envs.common.jit import njit
+
+__all__ = ["validate_polygon", "convex_hull", "convex_hull_cycle", "convex_decomposition", "is_convex_polygon"]
 
 # Relative tolerances: a part may be millimetres or kilometres across.
 _REL_AREA = 1e-12
@@ -74,6 +76,67 @@ def convex_hull(points: Any) -> np.ndarray:
     cross = e_prev[:, 0] * e_next[:, 1] - e_prev[:, 1] * e_next[:, 0]
     scale = np.hypot(e_prev[:, 0], e_prev[:, 1]) * np.hypot(e_next[:, 0], e_next[:, 1])
     return h[:-1][cross > _REL_LENGTH * scale]
+
+
+@njit
+def _turn(p, a, b, c):
+    return (p[b, 0] - p[a, 0]) * (p[c, 1] - p[a, 1]) - (p[b, 1] - p[a, 1]) * (p[c, 0] - p[a, 0])
+
+
+@njit
+def _hull_cycle_kernel(p, rel):
+    # Andrew's monotone chain (CCW, from the least (x, y); a point on a hull edge is dropped),
+    # then convex_hull's own filter of the vertices whose turn is below rel of their edges
+    n = p.shape[0]
+    n_lower = 0
+    order = np.argsort(p[:, 0], kind="mergesort")  # then by y among equal x: insertion sort
+    for i in range(1, n):
+        j = i
+        while j > 0 and p[order[j - 1], 0] == p[order[j], 0] and p[order[j - 1], 1] > p[order[j], 1]:
+            order[j - 1], order[j] = order[j], order[j - 1]
+            j -= 1
+    h = np.empty(2 * n + 1, np.int64)
+    k = 0
+    for jj in range(2 * n - 1):  # the lower chain left to right, then the upper one back
+        i = order[jj] if jj < n else order[2 * n - 2 - jj]
+        floor = 2 if jj < n else n_lower + 1
+        while k >= floor and _turn(p, h[k - 2], h[k - 1], i) <= 0.0:
+            k -= 1
+        h[k] = i
+        k += 1
+        if jj == n - 1:
+            n_lower = k
+    k -= 1  # the last point is the first
+    m = k
+    keep = np.zeros(m, np.bool_)
+    count = 0
+    for i in range(m):
+        a, b, c = h[(i - 1) % m], h[i], h[(i + 1) % m]
+        ex0, ey0 = p[b, 0] - p[a, 0], p[b, 1] - p[a, 1]
+        ex1, ey1 = p[c, 0] - p[b, 0], p[c, 1] - p[b, 1]
+        cross = ex0 * ey1 - ey0 * ex1
+        keep[i] = cross > rel * (np.hypot(ex0, ey0) * np.hypot(ex1, ey1))
+        count += keep[i]
+    out = np.empty((count, 2))
+    j = 0
+    for i in range(m):
+        if keep[i]:
+            out[j, 0], out[j, 1] = p[h[i], 0], p[h[i], 1]
+            j += 1
+    return out
+
+
+def convex_hull_cycle(points: np.ndarray) -> np.ndarray:
+    """``convex_hull(points)`` of a float ``(n, 2)`` array, compiled: the same vertices in the
+    same cyclic order, starting from the least ``(x, y)`` rather than where GEOS starts (tested).
+    Every function of the hull's edges in turn is the same (``envs.orienting.radius``); the
+    shapely round trip was a tenth of a random part's model in the vector env's pool
+    (``benchmarks/bench_vector.py``, random parts). ``ValueError`` as ``convex_hull``'s when
+    the points are collinear."""
+    h = _hull_cycle_kernel(np.ascontiguousarray(points, dtype=float).reshape(-1, 2), _REL_LENGTH)
+    if len(h) < 3:
+        raise ValueError("points: the convex hull is degenerate (the points are collinear)")
+    return h
 
 
 def is_convex_polygon(poly: Polygon) -> bool:

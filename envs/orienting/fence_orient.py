@@ -224,7 +224,7 @@ class FenceOrientEnv(PushOrientEnv):
         p = plan_for(F, *self.angle_range, MAX_PUSHES, side)
         return len(p) if p.success else -1
 
-    def _build(self, vertices, com) -> PartModel:
+    def _build(self, vertices, com, checked: bool = False) -> PartModel:
         # PartModel.optimal_pushes: from the first side when it is fixed; from the better
         # side ("best"); from the worse one ("random": solvable means from either side)
         lengths = {}
@@ -251,7 +251,7 @@ class FenceOrientEnv(PushOrientEnv):
             return best
 
         transfers = [None]
-        model = PartModel.build(vertices, com, "push", self.n_bins, optimum)
+        model = PartModel.build(vertices, com, "push", self.n_bins, optimum, checked=checked)
         # the lengths of the fixed part and of the last one built (the current or next model)
         self._lengths = {m: v for m, v in self._lengths.items() if m is self._fixed or m is self.model}
         self._lengths[model] = lengths

@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from envs.common.angles import TWO_PI, wrap_2pi_float
+from envs.common.angles import wrap_2pi_float
 from envs.orienting.belief import Belief
 from envs.orienting.costs import MAX_PUSHES
 from envs.orienting.optimal_plans import goldberg_widths, shortest_grid_plan
@@ -75,7 +75,8 @@ def is_random_part(spec: Any) -> bool:
 
 def resolve_part(spec: Any, com: Any = None, name: str = "part") -> tuple[np.ndarray, np.ndarray]:
     """``(vertices, com)`` of a named part or a vertex sequence, validated (``ValueError``
-    naming ``name`` or ``com``). ``"random"`` is the caller's to draw."""
+    naming ``name`` or ``com``): ``validate_part``'s outputs, which the model builders take
+    with ``checked=True`` (``PartModel.build``). ``"random"`` is the caller's to draw."""
     if isinstance(spec, str):
         if spec not in PARTS:
             raise ValueError(f"{name} must be one of {sorted(PARTS)}, 'random' or a vertex sequence, got {spec!r}")
@@ -134,12 +135,23 @@ class PartModel:
 
     @classmethod
     def build(
-        cls, vertices, com, mode: str, n_bins: int, optimum: Callable[[TransferFunction], int | None] | None = None
+        cls,
+        vertices,
+        com,
+        mode: str,
+        n_bins: int,
+        optimum: Callable[[TransferFunction], int | None] | None = None,
+        *,
+        checked: bool = False,
     ) -> PartModel:
-        """The model of a validated part; ``optimum(F)`` is the shortest plan length with the
-        env's actions, or None when there is none (default: Goldberg's, free directions)."""
-        F = transfer_function(vertices, com, mode)
-        samples = F.potential(TWO_PI * np.arange(n_bins) / n_bins)
+        """The model of a part; ``optimum(F)`` is the shortest plan length with the env's
+        actions, or None when there is none (default: Goldberg's, free directions). The part
+        is validated (``ValueError`` naming ``vertices`` or ``com``) unless ``checked=True``:
+        the caller guarantees ``(vertices, com)`` are ``validate_part``'s outputs
+        (``resolve_part``'s, or ``random_part``'s with ``part_centroid``; see
+        ``envs.orienting.radius.radius_function``)."""
+        F = transfer_function(vertices, com, mode, checked=checked)
+        samples = F.potential.on_grid(n_bins)  # the potential at 2*pi*b/n_bins
         goldberg = len(goldberg_widths(F))
         best = goldberg if optimum is None else optimum(F)
         return cls(

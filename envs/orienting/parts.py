@@ -16,8 +16,9 @@ from shapely.geometry import Polygon
 
 from envs.common.angles import TWO_PI
 from envs.common.geometry import validate_polygon
+from envs.common.jit import njit
 
-__all__ = ["PARTS", "validate_part", "random_part", "add_part_argument", "named_part"]
+__all__ = ["PARTS", "validate_part", "part_centroid", "random_part", "add_part_argument", "named_part"]
 
 
 def _regular(n: int, radius: float = 1.0, phase: float = 0.0) -> np.ndarray:
@@ -46,12 +47,13 @@ def validate_part(vertices, com=None, name: str = "vertices"):
     Raises ``ValueError`` naming ``name`` (or ``com``) for fewer than 3 vertices, NaN/inf,
     zero area or all collinear, self-intersection, a com that is not one finite ``(x, y)``
     pair, or a com not strictly inside the hull. Repeated consecutive vertices (and a closing
-    repeat of the first) are dropped.
+    repeat of the first) are dropped. The com defaults to the polygon's centroid
+    (``part_centroid``).
     """
     v = validate_polygon(vertices, name)
     poly = Polygon(v)
     if com is None:
-        return v, np.array(poly.centroid.coords[0], dtype=float)
+        return v, part_centroid(v)
     try:
         c = np.asarray(com, dtype=float)
     except (TypeError, ValueError):
@@ -67,6 +69,34 @@ def validate_part(vertices, com=None, name: str = "vertices"):
     return v, c
 
 
+@njit
+def _centroid_kernel(v):
+    # GEOS's Centroid of a polygon's shell, operation for operation: the triangles from the
+    # ring's first point, each weighted by twice its signed area (their common sign cancels)
+    n = v.shape[0]
+    x0, y0 = v[0, 0], v[0, 1]
+    cx = cy = area2 = 0.0
+    for i in range(n):
+        x1, y1 = v[i, 0], v[i, 1]
+        x2, y2 = v[(i + 1) % n, 0], v[(i + 1) % n, 1]
+        a2 = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
+        cx += a2 * (x0 + x1 + x2)
+        cy += a2 * (y0 + y1 + y2)
+        area2 += a2
+    out = np.empty(2)
+    out[0], out[1] = cx / 3 / area2, cy / 3 / area2
+    return out
+
+
+def part_centroid(vertices: np.ndarray) -> np.ndarray:
+    """The centroid of a valid polygon (``validate_part``'s vertices, a float ``(n, 2)``
+    array), as ``validate_part`` takes it for the com: the floats of GEOS's
+    (``shapely.centroid``; tested), compiled, where shapely's round trip was a twentieth of a
+    random part's model in the vector env's pool (``benchmarks/bench_vector.py``, random
+    parts). Nothing is checked."""
+    return _centroid_kernel(vertices)
+
+
 def random_part(
     np_random: np.random.Generator, n_vertices: int | None = None, min_vertices: int = 3, max_vertices: int = 10
 ) -> np.ndarray:
@@ -76,6 +106,12 @@ def random_part(
     (so the origin sees every edge and the polygon is simple) and radii in [0.4, 1.0].
     About half the draws are convex (the convex hull of the same points would be): those
     are kept as drawn, so both convex and non-convex parts appear.
+
+    Valid by construction: the gaps are at least 0.05 rad and the radii at least 0.4 (no
+    repeated vertices), the angles increase (CCW), the polygon is star-shaped about the
+    origin (simple) and its area exceeds 0.25. So ``validate_part(v)`` is
+    ``(v, part_centroid(v))`` with the same floats (tested), and the model builders may take
+    ``(v, part_centroid(v))`` with ``checked=True`` (``radius_function``), unchecked.
     """
     if n_vertices is None:
         n_vertices = int(np_random.integers(min_vertices, max_vertices + 1))
@@ -86,13 +122,17 @@ def random_part(
         gaps = gaps / gaps.sum() * TWO_PI
         if gaps.max() >= 0.9 * np.pi or gaps.min() < 0.05:
             continue
-        angles = np_random.uniform(0.0, TWO_PI) + np.cumsum(gaps)
+        angles = np_random.uniform(0.0, TWO_PI) + gaps.cumsum()
         radii = np_random.uniform(0.4, 1.0, size=n_vertices)
-        v = np.column_stack([radii * np.cos(angles), radii * np.sin(angles)])
-        # reject slivers: a part must be a solid, pushable body
-        x, y = v[:, 0], v[:, 1]
-        area = 0.5 * float(np.sum(x * np.roll(y, -1) - np.roll(x, -1) * y))
+        x, y = radii * np.cos(angles), radii * np.sin(angles)
+        # reject slivers: a part must be a solid, pushable body (the shoelace over x, y and
+        # their shift by one vertex; slices, not np.roll, which took a tenth of a random
+        # part's model in the vector env's pool: benchmarks/bench_vector.py, random parts)
+        x1, y1 = np.concatenate((x[1:], x[:1])), np.concatenate((y[1:], y[:1]))
+        area = 0.5 * float((x * y1 - x1 * y).sum())
         if area > 0.25:
+            v = np.empty((n_vertices, 2))  # np.column_stack([x, y]), without its checks
+            v[:, 0], v[:, 1] = x, y
             return v
 
 

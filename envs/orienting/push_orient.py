@@ -33,7 +33,7 @@ from envs.orienting.part_model import (
     is_random_part,
     resolve_part,
 )
-from envs.orienting.parts import PARTS
+from envs.orienting.parts import PARTS, part_centroid
 
 __all__ = ["PushOrientEnv"]
 
@@ -241,7 +241,7 @@ class PushOrientEnv(PygameWindow, gym.Env):
         # a fixed part is validated (and its model and simulator built) once, here
         self._fixed = None
         if not is_random_part(part):
-            self._fixed = self._build(*resolve_part(part, com))
+            self._fixed = self._build(*resolve_part(part, com), checked=True)
             if not self._fixed.solvable:
                 gym.logger.warn(
                     f"part: no plan of at most {MAX_PUSHES} pushes on {self.n_angles} directions "
@@ -266,9 +266,10 @@ class PushOrientEnv(PygameWindow, gym.Env):
             raise ValueError(f"physics_kwargs has unknown keys {sorted(map(repr, unknown))}; allowed: {allowed}")
         return dict(kwargs)
 
-    def _build(self, vertices, com) -> PartModel:
+    def _build(self, vertices, com, checked: bool = False) -> PartModel:
+        # checked: (vertices, com) are validate_part's outputs (PartModel.build)
         optimum = grid_optimum(self.n_angles) if self.action_type == "discrete" else None
-        return PartModel.build(vertices, com, self.mode, self.n_bins, optimum)
+        return PartModel.build(vertices, com, self.mode, self.n_bins, optimum, checked=checked)
 
     def _make_simulator(self, vertices, com):
         from envs.orienting.push_physics import PushSimulator
@@ -301,7 +302,8 @@ class PushOrientEnv(PygameWindow, gym.Env):
 
     def _draw_random(self) -> PartModel:
         # drawn again while unsolvable: only discrete action spaces have such parts
-        return draw_part_model(self.np_random, lambda v: self._build(*resolve_part(v)))
+        # random_part's polygons are valid by construction: their model is built unchecked
+        return draw_part_model(self.np_random, lambda v: self._build(v, part_centroid(v), checked=True))
 
     # ------------------------------------------------------------------ gym API
 
@@ -316,7 +318,7 @@ class PushOrientEnv(PygameWindow, gym.Env):
                     raise ValueError(f"options['com'] cannot be given for a random part, got {com!r}")
                 model = self._draw_random()
             else:
-                model = self._build(*resolve_part(spec, com))
+                model = self._build(*resolve_part(spec, com), checked=True)
         elif self._fixed is not None:
             model = self._fixed
         else:

@@ -22,7 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from envs.common.angles import TWO_PI, wrap_2pi
-from envs.common.geometry import convex_hull
+from envs.common.geometry import convex_hull_cycle
+from envs.common.jit import njit
 from envs.orienting.parts import validate_part
 
 __all__ = ["PiecewiseSinusoid", "radius_function", "diameter_function"]
@@ -50,6 +51,20 @@ class PiecewiseSinusoid:
         w = self.weights[k]
         return w[..., 0] * np.cos(phi) + w[..., 1] * np.sin(phi)
 
+    def on_grid(self, n: int) -> np.ndarray:
+        """``self(2*pi*arange(n)/n)``, the same floats, from the grid's cosines and sines kept
+        per ``n`` and a compiled look-up (``envs.orienting.part_model.PartModel.build``'s
+        observation half: numpy's calls were a twentieth of a random part's model in the vector
+        env's pool, ``benchmarks/bench_vector.py``, random parts)."""
+        grid = _GRIDS.get(n)
+        if grid is None:
+            phi = TWO_PI * np.arange(n) / n
+            grid = (np.mod(phi, TWO_PI), np.cos(phi), np.sin(phi))
+            for a in grid:
+                a.flags.writeable = False
+            _GRIDS[n] = grid
+        return _on_grid(self.breaks, self.weights, *grid)
+
     def extrema(self):
         """Exact (minima, maxima) in ``[0, 2*pi)``, each sorted.
 
@@ -60,21 +75,59 @@ class PiecewiseSinusoid:
         """
         b = self.breaks
         w = self.weights
-        w_prev = np.concatenate((w[-1:], w[:-1]))
-        b_next = np.concatenate((b[1:], b[:1]))
-
-        def deriv(ww, phi):  # of w . u(phi): w . (-sin phi, cos phi)
-            return -ww[:, 0] * np.sin(phi) + ww[:, 1] * np.cos(phi)
-
-        scale = np.sqrt((w * w).sum(axis=1).max())
-        tol = _EXTREMUM_TOL * scale
-        d_right = deriv(w, b)  # at the start of piece k, from piece k
-        d_left = deriv(w_prev, b)  # at b_k, from piece k-1
-        d_end = deriv(w, b_next)  # at the end of piece k, from piece k
-        minima = b[(d_left < -tol) & (d_right > tol)]
-        peak = (d_right > tol) & (d_end < -tol)
+        # numpy's sin/cos (the kernel's arithmetic is exact: the same floats as numpy's)
+        minima, peak = _extremum_masks(b, w, np.sin(b), np.cos(b), _EXTREMUM_TOL)
         maxima = wrap_2pi(np.arctan2(w[peak, 1], w[peak, 0]))
         return np.sort(minima), np.sort(np.atleast_1d(maxima))
+
+
+@njit
+def _extremum_masks(b, w, sb, cb, rel):
+    """``extrema``' classification: ``(minima, peak)``, the breaks where the derivative jumps
+    from below ``-tol`` to above ``tol`` and the pieces rising at their start and falling at
+    their end, from the breaks' sines and cosines (piece ``k`` ends at ``b[k + 1]``, cyclically).
+    The derivative of ``w . u(phi)`` is ``-w_x sin(phi) + w_y cos(phi)``, the operations of the
+    numpy expressions this replaced (a fifth of a random part's model in the vector env's pool,
+    ``benchmarks/bench_vector.py``, random parts)."""
+    n = b.shape[0]
+    scale2 = 0.0
+    for k in range(n):
+        scale2 = max(scale2, w[k, 0] * w[k, 0] + w[k, 1] * w[k, 1])
+    tol = rel * np.sqrt(scale2)
+    is_min = np.zeros(n, np.bool_)
+    peak = np.zeros(n, np.bool_)
+    count = 0
+    for k in range(n):
+        p, q = (k - 1) % n, (k + 1) % n
+        d_right = -w[k, 0] * sb[k] + w[k, 1] * cb[k]  # at the start of piece k, from piece k
+        d_left = -w[p, 0] * sb[k] + w[p, 1] * cb[k]  # at b_k, from piece k-1
+        d_end = -w[k, 0] * sb[q] + w[k, 1] * cb[q]  # at the end of piece k, from piece k
+        is_min[k] = d_left < -tol and d_right > tol
+        peak[k] = d_right > tol and d_end < -tol
+        count += is_min[k]
+    minima = np.empty(count)
+    j = 0
+    for k in range(n):
+        if is_min[k]:
+            minima[j] = b[k]
+            j += 1
+    return minima, peak
+
+
+# n -> (the grid's angles reduced as __call__ reduces them, their cosines, their sines)
+_GRIDS: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+
+
+@njit
+def _on_grid(breaks, weights, p, c, s):
+    # __call__'s piece (searchsorted right, less one; -1 the last piece) and w . (cos, sin)
+    out = np.empty(p.shape[0])
+    for i in range(p.shape[0]):
+        k = np.searchsorted(breaks, p[i], side="right") - 1
+        if k < 0:
+            k = breaks.shape[0] - 1
+        out[i] = weights[k, 0] * c[i] + weights[k, 1] * s[i]
+    return out
 
 
 def _radius_of_hull(hull_rel: np.ndarray) -> PiecewiseSinusoid:
@@ -107,15 +160,26 @@ def _diameter_of(r: PiecewiseSinusoid) -> PiecewiseSinusoid:
     return PiecewiseSinusoid(breaks, weights)
 
 
-def radius_function(vertices, com=None) -> PiecewiseSinusoid:
+def radius_function(vertices, com=None, *, checked: bool = False) -> PiecewiseSinusoid:
     """``r(phi)``: distance from the com to the supporting line with outward normal ``phi``.
 
-    Returns a callable vectorised over ``phi`` (numpy arrays in, arrays out).
+    Returns a callable vectorised over ``phi`` (numpy arrays in, arrays out). The part is
+    checked by ``validate_part`` (``ValueError`` naming ``vertices`` or ``com``), unless
+    ``checked=True``: the caller guarantees that ``(vertices, com)`` are ``validate_part``'s
+    outputs (float arrays, CCW, the com given), as ``resolve_part`` returns them or
+    ``random_part`` draws them (with ``part_centroid``); they are then used as they are, so
+    a part is validated once however many functions are built from it.
     """
-    v, c = validate_part(vertices, com)
-    return _radius_of_hull(convex_hull(v) - c)
+    if checked:
+        if com is None:
+            raise ValueError("com: checked=True takes the com validate_part returned, got None")
+        v, c = vertices, com
+    else:
+        v, c = validate_part(vertices, com)
+    return _radius_of_hull(convex_hull_cycle(v) - c)  # convex_hull's cycle: the same pieces
 
 
-def diameter_function(vertices, com=None) -> PiecewiseSinusoid:
-    """``d(phi) = r(phi) + r(phi + pi)``: the part's width between parallel jaws at ``phi``."""
-    return _diameter_of(radius_function(vertices, com))
+def diameter_function(vertices, com=None, *, checked: bool = False) -> PiecewiseSinusoid:
+    """``d(phi) = r(phi) + r(phi + pi)``: the part's width between parallel jaws at ``phi``
+    (``checked`` as ``radius_function``'s)."""
+    return _diameter_of(radius_function(vertices, com, checked=checked))

@@ -125,10 +125,12 @@ class TransferFunction:
     def classes_separated(self) -> bool:
         """Distinct stable classes are more than ``2 * ORIENTATION_TOL`` apart (modulo T): then
         "one orientation" is decided exactly by class indices, without the tolerance test."""
-        s = np.asarray(self.step_values)
+        s = self.step_values
         if len(s) < 2:
             return True
-        return bool(np.diff(np.append(s, s[0] + self.period)).min() > 2 * ORIENTATION_TOL)
+        # np.diff(np.append(s, s[0] + period)).min()'s floats over the tuple (a few points; read
+        # for every random part's row in the vector env's tables, benchmarks/bench_vector.py)
+        return min(b - a for a, b in zip(s, s[1:] + (s[0] + self.period,))) > 2 * ORIENTATION_TOL
 
     @property
     def n_per_period(self) -> int:
@@ -260,10 +262,15 @@ def _find_period(stable: np.ndarray, unstable: np.ndarray, base: int) -> int:
     rotation by 2*pi/k. The transfer function depends only on these sets, so this is the
     exact symmetry of F. k must divide the number of stable points (orbits have size k)."""
     m = len(stable)
+    s = stable.tolist()
     for k in sorted((k for k in range(base, m + 1, base) if m % k == 0), reverse=True):
+        if k == base:  # the answer whether or not the sets pass the test
+            break
         T = TWO_PI / k
-        # cheap rejection first: the first stable point's image must be a stable point
-        gap = np.abs(np.mod(stable - stable[0] - T + np.pi, TWO_PI) - np.pi).min()
+        # cheap rejection first: the first stable point's image must be a stable point (the
+        # numpy expression's floats, term by term, over plain floats: a handful of points, where
+        # numpy's calls were a tenth of a random part's model, benchmarks/bench_vector.py)
+        gap = min(abs((x - s[0] - T + math.pi) % TWO_PI - math.pi) for x in s)
         if gap > _PERIOD_TOL:
             continue
         ok = True
@@ -395,7 +402,7 @@ def _turned(r: PiecewiseSinusoid, beta: float) -> PiecewiseSinusoid:
     return PiecewiseSinusoid(r.breaks, np.column_stack((c * w[:, 0] + s * w[:, 1], c * w[:, 1] - s * w[:, 0])))
 
 
-def push_function(vertices, com=None, beta=0.0) -> TransferFunction:
+def push_function(vertices, com=None, beta=0.0, *, checked: bool = False) -> TransferFunction:
     """The push function ``F_beta`` of a part: every contact-normal direction ``phi`` (part
     frame) to the stable edge normal it rotates to when the contact force is the pusher's
     inward normal turned by ``beta`` (CCW, radians, ``|beta| < pi/2``); ``beta = 0`` is the
@@ -439,13 +446,13 @@ def push_function(vertices, com=None, beta=0.0) -> TransferFunction:
     1
     """
     b = check_beta(beta)
-    r = radius_function(vertices, com)
+    r = radius_function(vertices, com, checked=checked)
     if b == 0.0:
         return _transfer(r, "push", 1)
     return _transfer(_turned(r, b), "push", 1, b, r)
 
 
-def push_functions(vertices, com=None, betas=(0.0,)) -> tuple:
+def push_functions(vertices, com=None, betas=(0.0,), *, checked: bool = False) -> tuple:
     """``push_function`` at each of ``betas``, with one common period: the largest ``2*pi/k``
     under which every one of them is invariant (the greatest common divisor of their ``k``), so
     that beliefs may pass from one to another (``envs.orienting.belief.Belief.push``). Equal
@@ -459,7 +466,7 @@ def push_functions(vertices, com=None, betas=(0.0,)) -> tuple:
     bs = [check_beta(b) for b in betas]
     if not bs:
         raise ValueError("betas: expected at least one angle")
-    r = radius_function(vertices, com)
+    r = radius_function(vertices, com, checked=checked)
     one = {}
     for b in bs:
         if b not in one:
@@ -472,17 +479,17 @@ def push_functions(vertices, com=None, betas=(0.0,)) -> tuple:
     return tuple(one[b] for b in bs)
 
 
-def squeeze_function(vertices, com=None) -> TransferFunction:
+def squeeze_function(vertices, com=None, *, checked: bool = False) -> TransferFunction:
     """The squeeze function: the same construction from the diameter function (period pi)."""
-    return _transfer(diameter_function(vertices, com), "squeeze", 2)
+    return _transfer(diameter_function(vertices, com, checked=checked), "squeeze", 2)
 
 
-def transfer_function(vertices, com=None, mode: str = "push") -> TransferFunction:
-    """``push_function`` or ``squeeze_function`` by name."""
+def transfer_function(vertices, com=None, mode: str = "push", *, checked: bool = False) -> TransferFunction:
+    """``push_function`` or ``squeeze_function`` by name (``checked``: see ``radius_function``)."""
     if isinstance(mode, str) and mode == "push":
-        return push_function(vertices, com)
+        return push_function(vertices, com, checked=checked)
     if isinstance(mode, str) and mode == "squeeze":
-        return squeeze_function(vertices, com)
+        return squeeze_function(vertices, com, checked=checked)
     raise ValueError(f"mode must be 'push' or 'squeeze', got {mode!r}")
 
 

@@ -75,6 +75,7 @@ from envs.orienting import costs
 from envs.orienting.belief import Belief
 from envs.orienting.costs import MAX_PUSHES
 from envs.orienting.part_model import PartModel, draw_part_model, grid_optimum, is_random_part, resolve_part
+from envs.orienting.parts import part_centroid
 from envs.orienting.push_orient import PushOrientEnv
 from envs.vector.base import ArrayVectorEnv
 from envs.vector.part_tables import PartTables
@@ -178,12 +179,15 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         self._uniforms, self._cursor = np.zeros(0), np.zeros(1, dtype=np.int64)  # see _draw_ahead
 
     # ------------------------------------------------------------------ parts
-    def _build(self, vertices, com) -> PartModel:
+    def _build(self, vertices, com, checked: bool = False) -> PartModel:
+        """The part's model (``checked``: ``(vertices, com)`` are ``validate_part``'s outputs,
+        ``resolve_part``'s or a random part and its centroid; see ``PartModel.build``)."""
         optimum = grid_optimum(self._ref.n_angles) if self._discrete else None  # a closure: not kept (pickling)
-        return PartModel.build(vertices, com, self._ref.mode, self._ref.n_bins, optimum)
+        return PartModel.build(vertices, com, self._ref.mode, self._ref.n_bins, optimum, checked=checked)
 
     def _draw(self) -> PartModel:
-        return draw_part_model(self.np_random, lambda v: self._build(*resolve_part(v)))
+        # random_part's polygons are valid by construction: their model is built unchecked
+        return draw_part_model(self.np_random, lambda v: self._build(v, part_centroid(v), checked=True))
 
     def _store(self, models: list[PartModel], released: np.ndarray) -> np.ndarray:
         """Rows holding ``models``, in rows that neither the pool nor the envs still in their
@@ -255,7 +259,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
                 out.append(self._draw())
                 continue
             if key not in cache:
-                cache[key] = self._build(*resolve_part(spec, com, name="options['part']"))
+                cache[key] = self._build(*resolve_part(spec, com, name="options['part']"), checked=True)
             out.append(cache[key])
         return out
 
