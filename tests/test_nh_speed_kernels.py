@@ -157,3 +157,59 @@ def test_field_mask_reads_the_finer_grid():
         clearance_grid(w, 0.1)
         got = potential._grid_free(w, 0.05, 0.2)[2]
         np.testing.assert_array_equal(got, clearance_grid(World.from_dict(w.to_dict()), 0.2).values > 0.05)
+
+
+@pytest.mark.parametrize("name", ["maze", "forest", "random", "corridor"])
+@pytest.mark.parametrize("radius", [0.0, 0.15])
+def test_field_read_from_the_kept_rows_is_the_written_fields(name, radius):
+    # corner_field_at_kernel (four corner values from the rows) against field_at_kernel on the field
+    # write_distance_fields writes, to the bit: goals on the bounds, at the last cell, in obstacles;
+    # points anywhere, outside the bounds, on the nodes and the last cell's edge
+    w = World.from_dict(make_world(name, np.random.default_rng(4)).to_dict())
+    rng = np.random.default_rng(11)
+    goals = rng.uniform(0.0, 10.0, (40, 2))
+    goals[:3] = [(0.0, 0.0), (10.0, 10.0), (10.0 - 1e-9, 3.3)]
+    assert potential.goal_corner_rows(w, goals, radius, 0.2) is None  # no rows kept yet
+    potential.precompute_distance_rows(w, radius, 0.2)
+    rows, slots, weights = potential.goal_corner_rows(w, goals, radius, 0.2)
+    assert slots.shape == weights.shape == (40, 4) and rows is potential.goal_corner_rows(w, goals[:1], radius, 0.2)[0]
+    fields = potential.distance_fields(w, goals, radius, 0.2)
+    ny, nx = fields.shape[1:]
+    params = np.tile(np.array([*w.bounds[:2], 0.2, *w.bounds]), (40, 1))
+    pts = np.vstack([rng.uniform(-0.5, 10.5, (60, 2)), [(0.0, 0.0), (10.0, 10.0), (0.2 * 7, 0.2 * 9), (10.0, 4.1)]])
+    for i, f in enumerate(fields):
+        for x, y in pts:
+            want = potential.field_at_kernel(f, params[i], x, y)
+            assert potential.corner_field_at_kernel(rows, slots, weights, i, params, ny, nx, x, y) == want
+    blocked = np.flatnonzero(~np.isfinite(weights).any(axis=1))
+    assert (slots[blocked] == -1).all() and (slots[np.setdiff1d(np.arange(40), blocked)] >= 0).all()
+
+
+@pytest.mark.parametrize(
+    "footprint", [Footprint(radius=0.25), Footprint(vertices=[(-0.35, -0.2), (0.3, -0.2), (0.3, 0.25), (-0.35, 0.2)])]
+)
+def test_one_motion_in_scratch_is_swept_free(footprint):
+    # swept_motion_free with its scratch (larger than the motion needs) and arc_poses_into against
+    # swept_free on arc_poses: the vector env's sweep, without its arrays
+    from envs.navigation.collision import sweep_substeps, swept_free, swept_motion_free
+    from envs.navigation.kinematics import arc_poses, arc_poses_into
+
+    w = make_world("maze")
+    cc = collision_checker(w, footprint)
+    tabs = cc.kernel_tables()
+    F, KA = tabs[1].shape[:2]
+    rng = np.random.default_rng(2)
+    poses = np.column_stack([rng.uniform(0.3, 9.7, (300, 2)), rng.uniform(-np.pi, np.pi, 300)])
+    J = 12
+    buf, W, U = np.empty((2, J, 3)), np.empty((J, F, KA, 2)), np.empty((J, F, KA, 2))
+    S, axes = np.empty((2 * KA, 2)), np.empty((3 * KA, 2))
+    seen = set()
+    for p, v, om in zip(poses, rng.uniform(-2.0, 2.0, 300), rng.choice([0.0, 1.5, -1.5, 20.0], 300)):
+        n, delta = sweep_substeps(v, om, 0.1, cc.R, footprint.is_disk, cc.margin)
+        want_poses = arc_poses(p[None], v, om, 0.1, n)
+        arc_poses_into(buf, 1, *p, v, om, 0.1, n)
+        np.testing.assert_array_equal(buf[1, : n + 1], want_poses[0])
+        got = swept_motion_free(buf, 1, n + 1, delta, *tabs, W, U, S, axes)
+        assert got == swept_free(want_poses, delta, *tabs)[0]
+        seen.add(bool(got))
+    assert seen == {True, False}

@@ -303,14 +303,21 @@ def test_quick_proofs_from_the_capped_grid_decide_as_the_exact_grid(fp):
     for seed in range(5):
         w = make_world("random", np.random.default_rng(seed))
         cc = CollisionChecker(w, fp)
-        assert cc._quick.cap < np.inf and w.kept(("clearance", 0.1)) is None  # nothing exact built yet
         rng = np.random.default_rng(seed)
         pts = rng.uniform(-0.1, 10.1, size=(300, 2))
-        got = [[cc.clearance_exceeds(x, y, t) for t in (cc.R, cc.R + 0.2, cc.R + 0.5, 3.0)] for x, y in pts]
+        got = [[cc.clearance_exceeds(x, y, t) for t in (cc.R, cc.R + 0.2)] for x, y in pts]
+        assert cc._quick.cap < np.inf and w.kept(("clearance", 0.1)) is None  # nothing exact built yet
+        got = [g + [cc.clearance_exceeds(x, y, t) for t in (cc.R + 0.5, 3.0)] for g, (x, y) in zip(got, pts)]
         exact = clearance_grid(w, 0.1)
         want = [[exact.lower_bound(x, y) > t for t in (cc.R, cc.R + 0.2, cc.R + 0.5, 3.0)] for x, y in pts]
         assert got == want
         assert cc.grid is exact
+    # a planner's world keeps the exact grid first: the checker reads it, no capped grid is built
+    w = make_world("random", np.random.default_rng(9))
+    exact = clearance_grid(w, 0.1)
+    cc = CollisionChecker(w, fp)
+    cc.pose_free((5.0, 5.0, 0.0))
+    assert cc._quick is exact and w.kept(("clearance_upto", 0.1)) is None
 
 
 def test_lidar_tables_equal_numpy_reference():

@@ -171,3 +171,24 @@ def test_threads_change_nothing_with_cell_tables_and_overlapped_resets():
     assert_threads_change_nothing(
         lambda k: NHUnicycleVectorEnv(num_envs=130, world="maze", max_episode_steps=6, num_threads=k), steps=20
     )
+
+
+def test_fields_from_kept_rows_pickle_and_match_written_fields():
+    # a named layout's goals read their fields from its kept rows (no field table); a copy computes
+    # the rows again and steps as the original; the potential agrees with the written field
+    vec = NHUnicycleVectorEnv(num_envs=4, world="maze", max_episode_steps=30)
+    vec.reset(seed=2)
+    assert vec._row_field.all() and vec._field.shape == (4, 1, 1)
+    copy = pickle.loads(pickle.dumps(vec))
+    vec.action_space.seed(0)
+    for _ in range(40):
+        acts = vec.action_space.sample()
+        a, b = vec.step(acts), copy.step(acts)
+        for x, y in zip(a[:4], b[:4]):
+            np.testing.assert_array_equal(x, y)
+    from envs.navigation.distance_field import distance_fields, field_at_kernel
+    from envs.navigation.nh_unicycle import FIELD_RES
+
+    for i in range(4):  # the potential held is the written field's value at the pose
+        f = distance_fields(vec.env_world(i), vec._goal[i : i + 1, :2], vec._field_radius, FIELD_RES)[0]
+        assert vec._phi[i] == field_at_kernel(f, vec._fpar[i], *vec._pose[i, :2])

@@ -433,8 +433,8 @@ def free_mask(world: World, radius: float, resolution: float) -> tuple[np.ndarra
 def _label4(free):
     """``scipy.ndimage.label(free)[0]`` (4-connected, numbered from 1 in the raster order of each
     component's first node; 0 where not free), by a flood fill from each unlabelled node in turn:
-    the same array (tested), without ndimage's call overhead, which was most of its 0.15 ms on
-    a 10 m x 10 m world at 0.1 m (``benchmarks/bench_nh_unicycle.py``'s random-world resets)."""
+    the same array (tested), in 0.05 ms where ndimage took 0.08 ms on a 10 m x 10 m world at
+    0.1 m (``benchmarks/bench_nh_unicycle.py``'s random-world resets)."""
     ny, nx = free.shape
     f = free.ravel()
     lab = np.zeros(ny * nx, np.int32)

@@ -56,7 +56,15 @@ from envs.navigation.footprint import Footprint
 from envs.navigation.kinematics import arc_poses
 from envs.navigation.worlds import World
 
-__all__ = ["CollisionChecker", "collision_checker", "check_pose", "CLEARANCE_RES", "sweep_substeps", "swept_free"]
+__all__ = [
+    "CollisionChecker",
+    "collision_checker",
+    "check_pose",
+    "CLEARANCE_RES",
+    "sweep_substeps",
+    "swept_free",
+    "swept_motion_free",
+]
 
 #: Resolution (m) of the clearance grid behind the quick proofs of freedom.
 CLEARANCE_RES = 0.1
@@ -171,12 +179,12 @@ class CollisionChecker:
         self._start = np.zeros((1, 3))  # motion_free's start pose, refilled in place (cheaper than a new array)
         if not self.footprint.is_disk:
             self._av, self._an = _footprint_arrays(self.footprint)  # (F, KA, 2) body frame, normals
-        # the quick proofs' grid: exact up to R + QUICK_REACH, which decides "lower bound > t" as
-        # the exact grid does for every t below _quick_limit; the exact grid only when asked for
-        # (a random world's reset built the exact one in 0.45 ms, the capped one in 0.2 ms:
+        # the quick proofs' grid, at the first proof: exact up to R + QUICK_REACH (or the exact grid
+        # where the world keeps it: a planner's), which decides "lower bound > t" as the exact grid
+        # does for every t below _quick_limit; the exact grid only when asked for (a random
+        # world's reset built the exact one in 0.45 ms, the capped one in 0.2 ms:
         # benchmarks/bench_nh_unicycle.py)
-        self._quick = clearance_grid_upto(world, CLEARANCE_RES, self.R + QUICK_REACH)
-        self._quick_limit = self._quick.cap - CLEARANCE_RES
+        self._quick, self._quick_limit = None, -math.inf
         self._grid = None
 
     @property
@@ -192,8 +200,13 @@ class CollisionChecker:
         (its lower bound there: the nearest node's value minus the distance to it), as the
         exact grid's ``lower_bound(x, y) > level``: the quick test of ``pose_free`` and
         ``motion_free``."""
-        g = self._quick if level < self._quick_limit else self.grid
-        return g.lower_bound(x, y) > level
+        if level < self._quick_limit:
+            return self._quick.lower_bound(x, y) > level
+        if self._quick is None:
+            self._quick = clearance_grid_upto(self.world, CLEARANCE_RES, self.R + QUICK_REACH)
+            self._quick_limit = self._quick.cap - CLEARANCE_RES
+            return self.clearance_exceeds(x, y, level)
+        return self.grid.lower_bound(x, y) > level
 
     # ------------------------------------------------------------------ public API
     def pose_free(self, pose: Any) -> bool:
@@ -299,6 +312,17 @@ def swept_free(poses, delta, disk_radius, av, an, bv, bn, bh, bk, bbox, bounds):
     return _free_polygon_kernel(poses, delta, av, an, bv, bn, bh, bbox, bounds)
 
 
+@njit
+def swept_motion_free(poses, i, J1, delta, disk_radius, av, an, bv, bn, bh, bk, bbox, bounds, W, U, S, axes):
+    """``swept_free(poses, ...)[i]`` for the first ``J1`` poses of motion ``i``, in the caller's scratch
+    (``W``, ``U`` (>= J1, F, KA, 2), ``S`` (2 KA, 2), ``axes`` (3 KA, 2); unread for a disk): the same
+    answer without the arrays ``swept_free`` allocates, for a caller checking one motion at a time
+    (the vector env's step: six arrays for each env the clearance grid does not clear)."""
+    if disk_radius > 0.0:
+        return _disk_motion_free(poses, i, J1, disk_radius + delta, bv, bn, bh, bk, bbox, bounds)
+    return _polygon_motion_free(poses, i, J1, delta, av, an, bv, bn, bh, bbox, bounds, W, U, S, axes)
+
+
 def collision_checker(world: World, footprint: Any = None) -> CollisionChecker:
     """The world's shared :class:`CollisionChecker` for ``footprint`` (cached on the world)."""
     fp = Footprint.from_spec(footprint)
@@ -338,108 +362,116 @@ def check_pose(value: Any, name: str, checker: CollisionChecker, need_heading: b
 
 
 @njit
+def _polygon_motion_free(poses, i, J1, delta, av, an, bv, bn, bh, bbox, bounds, W, U, S, axes):
+    """Whether motion ``i`` (its first ``J1`` poses of ``poses``) is free: one motion of
+    :func:`_free_polygon_kernel`, in the caller's scratch ``W``, ``U`` (>= J1, F, KA, 2), ``S`` (2 KA, 2)
+    and ``axes`` (3 KA, 2)."""
+    F, KA = av.shape[0], av.shape[1]
+    P, KB = bv.shape[0], bv.shape[1]
+    xmin, ymin, xmax, ymax = bounds[0], bounds[1], bounds[2], bounds[3]
+    ok = True
+    for j in range(J1):
+        c = math.cos(poses[i, j, 2])
+        s = math.sin(poses[i, j, 2])
+        for f in range(F):
+            for k in range(KA):
+                wx = poses[i, j, 0] + c * av[f, k, 0] - s * av[f, k, 1]
+                wy = poses[i, j, 1] + s * av[f, k, 0] + c * av[f, k, 1]
+                W[j, f, k, 0] = wx
+                W[j, f, k, 1] = wy
+                U[j, f, k, 0] = c * an[f, k, 0] - s * an[f, k, 1]
+                U[j, f, k, 1] = s * an[f, k, 0] + c * an[f, k, 1]
+                if wx - delta <= xmin or wx + delta >= xmax or wy - delta <= ymin or wy + delta >= ymax:
+                    ok = False
+    if not ok:
+        return False
+    nsub = J1 - 1 if J1 > 1 else 1
+    for j in range(nsub):
+        j2 = j + 1 if J1 > 1 else j
+        for f in range(F):
+            sx0 = sy0 = np.inf
+            sx1 = sy1 = -np.inf
+            for k in range(KA):
+                S[k, 0] = W[j, f, k, 0]
+                S[k, 1] = W[j, f, k, 1]
+                S[KA + k, 0] = W[j2, f, k, 0]
+                S[KA + k, 1] = W[j2, f, k, 1]
+            for k in range(2 * KA):
+                sx0 = min(sx0, S[k, 0])
+                sx1 = max(sx1, S[k, 0])
+                sy0 = min(sy0, S[k, 1])
+                sy1 = max(sy1, S[k, 1])
+            nax = 0
+            for k in range(KA):
+                axes[nax, 0] = U[j, f, k, 0]
+                axes[nax, 1] = U[j, f, k, 1]
+                nax += 1
+                if j2 != j:
+                    axes[nax, 0] = U[j2, f, k, 0]
+                    axes[nax, 1] = U[j2, f, k, 1]
+                    nax += 1
+                    cx = W[j2, f, k, 0] - W[j, f, k, 0]
+                    cy = W[j2, f, k, 1] - W[j, f, k, 1]
+                    L = math.hypot(cx, cy)
+                    if L > 1e-12:
+                        axes[nax, 0] = cy / L
+                        axes[nax, 1] = -cx / L
+                        nax += 1
+            for p in range(P):
+                if (
+                    bbox[p, 0] > sx1 + delta
+                    or bbox[p, 2] < sx0 - delta
+                    or bbox[p, 1] > sy1 + delta
+                    or bbox[p, 3] < sy0 - delta
+                ):
+                    continue
+                sep = -np.inf
+                for q in range(KB):  # the piece's facet normals
+                    m = np.inf
+                    for k in range(2 * KA):
+                        m = min(m, bn[p, q, 0] * S[k, 0] + bn[p, q, 1] * S[k, 1])
+                    sep = max(sep, m - bh[p, q])
+                    if sep > delta:
+                        break
+                if sep <= delta:
+                    for a in range(nax):  # the swept footprint's axes, whichever side the piece is on
+                        s0 = np.inf
+                        s1 = -np.inf
+                        for k in range(2 * KA):
+                            d = axes[a, 0] * S[k, 0] + axes[a, 1] * S[k, 1]
+                            s0 = min(s0, d)
+                            s1 = max(s1, d)
+                        b0 = np.inf
+                        b1 = -np.inf
+                        for q in range(KB):
+                            d = axes[a, 0] * bv[p, q, 0] + axes[a, 1] * bv[p, q, 1]
+                            b0 = min(b0, d)
+                            b1 = max(b1, d)
+                        sep = max(sep, s0 - b1, b0 - s1)
+                        if sep > delta:
+                            break
+                if sep <= delta:
+                    ok = False
+                    break
+            if not ok:
+                break
+        if not ok:
+            break
+    return ok
+
+
+@njit
 def _free_polygon_kernel(poses, delta, av, an, bv, bn, bh, bbox, bounds):
     """poses (N, J1, 3); footprint pieces av/an (F, KA, 2); obstacle pieces bv/bn (P, KB, 2), bh (P, KB)."""
     N, J1 = poses.shape[0], poses.shape[1]
     F, KA = av.shape[0], av.shape[1]
-    P, KB = bv.shape[0], bv.shape[1]
-    xmin, ymin, xmax, ymax = bounds[0], bounds[1], bounds[2], bounds[3]
     out = np.ones(N, dtype=np.bool_)
     W = np.empty((J1, F, KA, 2))
     U = np.empty((J1, F, KA, 2))
     S = np.empty((2 * KA, 2))
     axes = np.empty((3 * KA, 2))
     for i in range(N):
-        ok = True
-        for j in range(J1):
-            c = math.cos(poses[i, j, 2])
-            s = math.sin(poses[i, j, 2])
-            for f in range(F):
-                for k in range(KA):
-                    wx = poses[i, j, 0] + c * av[f, k, 0] - s * av[f, k, 1]
-                    wy = poses[i, j, 1] + s * av[f, k, 0] + c * av[f, k, 1]
-                    W[j, f, k, 0] = wx
-                    W[j, f, k, 1] = wy
-                    U[j, f, k, 0] = c * an[f, k, 0] - s * an[f, k, 1]
-                    U[j, f, k, 1] = s * an[f, k, 0] + c * an[f, k, 1]
-                    if wx - delta <= xmin or wx + delta >= xmax or wy - delta <= ymin or wy + delta >= ymax:
-                        ok = False
-        if not ok:
-            out[i] = False
-            continue
-        nsub = J1 - 1 if J1 > 1 else 1
-        for j in range(nsub):
-            j2 = j + 1 if J1 > 1 else j
-            for f in range(F):
-                sx0 = sy0 = np.inf
-                sx1 = sy1 = -np.inf
-                for k in range(KA):
-                    S[k, 0] = W[j, f, k, 0]
-                    S[k, 1] = W[j, f, k, 1]
-                    S[KA + k, 0] = W[j2, f, k, 0]
-                    S[KA + k, 1] = W[j2, f, k, 1]
-                for k in range(2 * KA):
-                    sx0 = min(sx0, S[k, 0])
-                    sx1 = max(sx1, S[k, 0])
-                    sy0 = min(sy0, S[k, 1])
-                    sy1 = max(sy1, S[k, 1])
-                nax = 0
-                for k in range(KA):
-                    axes[nax, 0] = U[j, f, k, 0]
-                    axes[nax, 1] = U[j, f, k, 1]
-                    nax += 1
-                    if j2 != j:
-                        axes[nax, 0] = U[j2, f, k, 0]
-                        axes[nax, 1] = U[j2, f, k, 1]
-                        nax += 1
-                        cx = W[j2, f, k, 0] - W[j, f, k, 0]
-                        cy = W[j2, f, k, 1] - W[j, f, k, 1]
-                        L = math.hypot(cx, cy)
-                        if L > 1e-12:
-                            axes[nax, 0] = cy / L
-                            axes[nax, 1] = -cx / L
-                            nax += 1
-                for p in range(P):
-                    if (
-                        bbox[p, 0] > sx1 + delta
-                        or bbox[p, 2] < sx0 - delta
-                        or bbox[p, 1] > sy1 + delta
-                        or bbox[p, 3] < sy0 - delta
-                    ):
-                        continue
-                    sep = -np.inf
-                    for q in range(KB):  # the piece's facet normals
-                        m = np.inf
-                        for k in range(2 * KA):
-                            m = min(m, bn[p, q, 0] * S[k, 0] + bn[p, q, 1] * S[k, 1])
-                        sep = max(sep, m - bh[p, q])
-                        if sep > delta:
-                            break
-                    if sep <= delta:
-                        for a in range(nax):  # the swept footprint's axes, whichever side the piece is on
-                            s0 = np.inf
-                            s1 = -np.inf
-                            for k in range(2 * KA):
-                                d = axes[a, 0] * S[k, 0] + axes[a, 1] * S[k, 1]
-                                s0 = min(s0, d)
-                                s1 = max(s1, d)
-                            b0 = np.inf
-                            b1 = -np.inf
-                            for q in range(KB):
-                                d = axes[a, 0] * bv[p, q, 0] + axes[a, 1] * bv[p, q, 1]
-                                b0 = min(b0, d)
-                                b1 = max(b1, d)
-                            sep = max(sep, s0 - b1, b0 - s1)
-                            if sep > delta:
-                                break
-                    if sep <= delta:
-                        ok = False
-                        break
-                if not ok:
-                    break
-            if not ok:
-                break
-        out[i] = ok
+        out[i] = _polygon_motion_free(poses, i, J1, delta, av, an, bv, bn, bh, bbox, bounds, W, U, S, axes)
     return out
 
 
@@ -456,61 +488,67 @@ def _pt_seg_d2(px, py, ax, ay, ex, ey):
 
 
 @njit
+def _disk_motion_free(poses, i, J1, r, bv, bn, bh, bk, bbox, bounds):
+    """Whether motion ``i`` (its first ``J1`` poses of ``poses``) is free: one motion of :func:`_free_disk_kernel`."""
+    P = bv.shape[0]
+    ok = True
+    for j in range(J1):
+        x, y = poses[i, j, 0], poses[i, j, 1]
+        if x - r <= bounds[0] or x + r >= bounds[2] or y - r <= bounds[1] or y + r >= bounds[3]:
+            ok = False
+    nsub = J1 - 1 if J1 > 1 else 1
+    for j in range(nsub):
+        if not ok:
+            break
+        j2 = j + 1 if J1 > 1 else j
+        ax, ay = poses[i, j, 0], poses[i, j, 1]
+        bx, by = poses[i, j2, 0], poses[i, j2, 1]
+        sx, sy = bx - ax, by - ay
+        for p in range(P):
+            if (
+                bbox[p, 0] > max(ax, bx) + r
+                or bbox[p, 2] < min(ax, bx) - r
+                or bbox[p, 1] > max(ay, by) + r
+                or bbox[p, 3] < min(ay, by) - r
+            ):
+                continue
+            inside = True
+            for q in range(bk[p]):
+                if bn[p, q, 0] * ax + bn[p, q, 1] * ay - bh[p, q] > 0.0:
+                    inside = False
+                    break
+            if inside:
+                ok = False
+                break
+            d2 = np.inf
+            n = bk[p]
+            for q in range(n):
+                vx, vy = bv[p, q, 0], bv[p, q, 1]
+                ex, ey = bv[p, (q + 1) % n, 0] - vx, bv[p, (q + 1) % n, 1] - vy
+                o1 = ex * (ay - vy) - ey * (ax - vx)
+                o2 = ex * (by - vy) - ey * (bx - vx)
+                o3 = sx * (vy - ay) - sy * (vx - ax)
+                o4 = sx * (vy + ey - ay) - sy * (vx + ex - ax)
+                if o1 * o2 <= 0.0 and o3 * o4 <= 0.0 and (sx != 0.0 or sy != 0.0):
+                    d2 = 0.0
+                    break
+                d2 = min(
+                    d2,
+                    _pt_seg_d2(ax, ay, vx, vy, ex, ey),
+                    _pt_seg_d2(bx, by, vx, vy, ex, ey),
+                    _pt_seg_d2(vx, vy, ax, ay, sx, sy),
+                )
+            if d2 <= r * r:
+                ok = False
+                break
+    return ok
+
+
+@njit
 def _free_disk_kernel(poses, r, bv, bn, bh, bk, bbox, bounds):
     """poses (N, J1, 3); the disk's centre chords against obstacle pieces (bk real vertex counts)."""
     N, J1 = poses.shape[0], poses.shape[1]
-    P = bv.shape[0]
     out = np.ones(N, dtype=np.bool_)
     for i in range(N):
-        ok = True
-        for j in range(J1):
-            x, y = poses[i, j, 0], poses[i, j, 1]
-            if x - r <= bounds[0] or x + r >= bounds[2] or y - r <= bounds[1] or y + r >= bounds[3]:
-                ok = False
-        nsub = J1 - 1 if J1 > 1 else 1
-        for j in range(nsub):
-            if not ok:
-                break
-            j2 = j + 1 if J1 > 1 else j
-            ax, ay = poses[i, j, 0], poses[i, j, 1]
-            bx, by = poses[i, j2, 0], poses[i, j2, 1]
-            sx, sy = bx - ax, by - ay
-            for p in range(P):
-                if (
-                    bbox[p, 0] > max(ax, bx) + r
-                    or bbox[p, 2] < min(ax, bx) - r
-                    or bbox[p, 1] > max(ay, by) + r
-                    or bbox[p, 3] < min(ay, by) - r
-                ):
-                    continue
-                inside = True
-                for q in range(bk[p]):
-                    if bn[p, q, 0] * ax + bn[p, q, 1] * ay - bh[p, q] > 0.0:
-                        inside = False
-                        break
-                if inside:
-                    ok = False
-                    break
-                d2 = np.inf
-                n = bk[p]
-                for q in range(n):
-                    vx, vy = bv[p, q, 0], bv[p, q, 1]
-                    ex, ey = bv[p, (q + 1) % n, 0] - vx, bv[p, (q + 1) % n, 1] - vy
-                    o1 = ex * (ay - vy) - ey * (ax - vx)
-                    o2 = ex * (by - vy) - ey * (bx - vx)
-                    o3 = sx * (vy - ay) - sy * (vx - ax)
-                    o4 = sx * (vy + ey - ay) - sy * (vx + ex - ax)
-                    if o1 * o2 <= 0.0 and o3 * o4 <= 0.0 and (sx != 0.0 or sy != 0.0):
-                        d2 = 0.0
-                        break
-                    d2 = min(
-                        d2,
-                        _pt_seg_d2(ax, ay, vx, vy, ex, ey),
-                        _pt_seg_d2(bx, by, vx, vy, ex, ey),
-                        _pt_seg_d2(vx, vy, ax, ay, sx, sy),
-                    )
-                if d2 <= r * r:
-                    ok = False
-                    break
-        out[i] = ok
+        out[i] = _disk_motion_free(poses, i, J1, r, bv, bn, bh, bk, bbox, bounds)
     return out

@@ -29,7 +29,11 @@ grid distances ``d(c, .)`` being each corner's row of the graph's distances. The
 at 0.2 m; the env does it at the first reset on a named layout, the vector env for named
 layouts and from 128 envs), a field is a compiled minimum over four rows (about 10 us);
 otherwise one Dijkstra run over the four corners at once (``_corner_lanes``, about a
-quarter of the four rows' runs: a world drawn at each reset) gives the same floats.
+quarter of the four rows' runs: a world drawn at each reset) gives the same floats. With
+every row kept, a caller that reads a field only at a few points need not write it at all:
+:func:`goal_corner_rows` gives a goal's four row slots and corner weights, and
+:func:`corner_field_at_kernel` the field's value at a point from them, to the bit (the
+vector env's step).
 
 >>> from envs.navigation.worlds import make_world
 >>> f = distance_field(make_world("empty"), (9.0, 5.0))
@@ -59,6 +63,8 @@ __all__ = [
     "write_distance_fields",
     "field_shape",
     "field_at_kernel",
+    "corner_field_at_kernel",
+    "goal_corner_rows",
     "precompute_distance_rows",
 ]
 
@@ -134,17 +140,33 @@ class DistanceField:
 def field_at_kernel(g, params, x, y):
     """Bilinear where all four corners are reached, else the best free corner plus the distance
     to it; params = ox, oy, res, bounds."""
-    ox, oy, res, xmin, ymin, xmax, ymax = params[0], params[1], params[2], params[3], params[4], params[5], params[6]
-    if not (xmin <= x <= xmax and ymin <= y <= ymax):
+    if not _in_field_bounds(params, x, y):
         return np.inf
     ny, nx = g.shape
+    ix, iy, ix1, iy1, tx, ty = _field_cell(params[0], params[1], params[2], ny, nx, x, y)
+    return _interpolate(g[iy, ix], g[iy, ix1], g[iy1, ix], g[iy1, ix1], tx, ty, params[2])
+
+
+@njit
+def _in_field_bounds(params, x, y):
+    return params[3] <= x <= params[5] and params[4] <= y <= params[6]
+
+
+@njit
+def _field_cell(ox, oy, res, ny, nx, x, y):
+    """(ix, iy, ix1, iy1, tx, ty): the cell of ``(x, y)`` on an ``ny`` x ``nx`` node grid (clamped to
+    the last) and the point's place in it, :func:`field_at_kernel`'s arithmetic."""
     fx = (x - ox) / res
     fy = (y - oy) / res
     ix = min(max(int(fx), 0), nx - 2) if nx > 1 else 0
     iy = min(max(int(fy), 0), ny - 2) if ny > 1 else 0
     tx, ty = fx - ix, fy - iy
-    ix1, iy1 = min(ix + 1, nx - 1), min(iy + 1, ny - 1)
-    d00, d10, d01, d11 = g[iy, ix], g[iy, ix1], g[iy1, ix], g[iy1, ix1]
+    return ix, iy, min(ix + 1, nx - 1), min(iy + 1, ny - 1), tx, ty
+
+
+@njit
+def _interpolate(d00, d10, d01, d11, tx, ty, res):
+    """The field from its cell's four corner values (:func:`field_at_kernel`)."""
     if d00 < np.inf and d10 < np.inf and d01 < np.inf and d11 < np.inf:
         return (d00 * (1 - tx) + d10 * tx) * (1 - ty) + (d01 * (1 - tx) + d11 * tx) * ty
     best = np.inf
@@ -157,6 +179,38 @@ def field_at_kernel(g, params, x, y):
     if d11 < np.inf:
         best = min(best, d11 + res * math.hypot(tx - 1, ty - 1))
     return best
+
+
+@njit
+def _corner_value(rows, slots, w, i, n):
+    # _corner_minimum's value at node n for goal i, the same sums and minima in the same order
+    d = w[i, 0] + rows[slots[i, 0], n]
+    d = min(d, w[i, 1] + rows[slots[i, 1], n])
+    d = min(d, w[i, 2] + rows[slots[i, 2], n])
+    return min(d, w[i, 3] + rows[slots[i, 3], n])
+
+
+@njit
+def corner_field_at_kernel(rows, slots, w, i, params, ny, nx, x, y):
+    """:func:`field_at_kernel` of goal ``i``'s ``ny`` x ``nx`` field (parameters ``params[i]``) without the
+    field: its four corner values read from the kept rows (``rows``, goal ``i``'s row slots
+    ``slots[i]`` and corner weights ``w[i]`` from :func:`goal_corner_rows`), the floats
+    :func:`write_distance_fields` would have written there (``_corner_minimum``), so the same answer
+    to the bit (tests). ``slots[i, 0] < 0``: every corner blocked, the field inf everywhere. For the
+    vector env, which then writes no field at a reset (``benchmarks.bench_vector_nh``: the writes,
+    a minimum over four rows of 20 kB each a goal, were about a tenth of a step at 1024 envs)."""
+    if not (params[i, 3] <= x <= params[i, 5] and params[i, 4] <= y <= params[i, 6]) or slots[i, 0] < 0:
+        return np.inf
+    ix, iy, ix1, iy1, tx, ty = _field_cell(params[i, 0], params[i, 1], params[i, 2], ny, nx, x, y)
+    return _interpolate(
+        _corner_value(rows, slots, w, i, iy * nx + ix),
+        _corner_value(rows, slots, w, i, iy * nx + ix1),
+        _corner_value(rows, slots, w, i, iy1 * nx + ix),
+        _corner_value(rows, slots, w, i, iy1 * nx + ix1),
+        tx,
+        ty,
+        params[i, 2],
+    )
 
 
 def _grid_free(world: World, radius: float, resolution: float):
@@ -621,6 +675,38 @@ def _write_fields(out, rows, world, g, radius, resolution) -> tuple[int, int]:
     else:  # the same floats, from one run over the four corners instead of their four rows
         _corner_lanes(*_grid_moves(world, radius, resolution), node, w, out, rows, ny, nx)
     return ny, nx
+
+
+@njit
+def _corner_slots(node, w, slot, out):
+    # the rows _corner_minimum reads for each goal (a blocked corner through a free corner's row)
+    for m in range(node.shape[0]):
+        free = -1
+        for k in range(4):
+            if w[m, k] < np.inf:
+                free = k
+        for k in range(4):
+            out[m, k] = -1 if free < 0 else slot[node[m, k if w[m, k] < np.inf else free]]
+
+
+def goal_corner_rows(
+    world: World, goals_xy: Any, radius: float = 0.0, resolution: float = 0.1
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """``(rows, slots (M, 4), w (M, 4))`` of M goals (M, 2) where :func:`precompute_distance_rows` has
+    kept every row, else None: what :func:`corner_field_at_kernel` reads instead of the fields of
+    :func:`write_distance_fields` (the field of goal ``m`` at node ``n`` is the minimum over ``k`` of
+    ``w[m, k] + rows[slots[m, k], n]``; ``slots[m] = -1``: no free corner). ``rows`` is the world's
+    own table, complete, so it no longer changes."""
+    store = world.kept(("distance_rows", float(radius), float(resolution)))
+    if store is None or not store.full:
+        return None
+    xs, ys, free = _grid_free(world, radius, resolution)
+    xmin, ymin = world.bounds[:2]
+    g = np.asarray(goals_xy, dtype=float).reshape(-1, 2)
+    node, w = _goal_corners(g, xs, ys, free, float(xmin), float(ymin), float(resolution))
+    slots = np.empty((len(g), 4), dtype=np.int64)
+    _corner_slots(node, w, store.slot, slots)
+    return store.rows, slots, w
 
 
 def distance_field(world: World, goal_xy: Any, radius: float = 0.0, resolution: float = 0.1) -> DistanceField:

@@ -35,6 +35,7 @@ __all__ = [
     "integrate",
     "integrate_pose",
     "arc_poses",
+    "arc_poses_into",
     "arc_end",
 ]
 
@@ -175,6 +176,20 @@ def arc_poses(p0, v, omega, dt, n):
             out[k, i, 1] = p0[k, 1] + chord * math.sin(th + h)
             out[k, i, 2] = th + a
     return out
+
+
+@njit
+def arc_poses_into(out, k, x, y, th, v, omega, dt, n):
+    """``arc_poses`` of the one pose ``(x, y, th)`` written into ``out[k, :n + 1]`` (the same arithmetic):
+    the vector env's sweep, without an array a motion."""
+    for i in range(n + 1):
+        t = dt * i / n
+        a = omega * t
+        h = a / 2
+        chord = v * t * (math.sin(h) / h if abs(h) > 1e-9 else 1.0 - h * h / 6)
+        out[k, i, 0] = x + chord * math.cos(th + h)
+        out[k, i, 1] = y + chord * math.sin(th + h)
+        out[k, i, 2] = th + a
 
 
 @njit

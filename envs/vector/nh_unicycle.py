@@ -11,11 +11,18 @@ import math
 from typing import Any
 
 import numpy as np
+from gymnasium.spaces import MultiDiscrete
 from gymnasium.vector.utils import batch_space
 
 from envs.common.checks import check_int
 from envs.navigation.collision import check_pose, collision_checker
-from envs.navigation.distance_field import DistanceField, field_shape, precompute_distance_rows, write_distance_fields
+from envs.navigation.distance_field import (
+    DistanceField,
+    field_shape,
+    goal_corner_rows,
+    precompute_distance_rows,
+    write_distance_fields,
+)
 from envs.navigation.kinematics import action_masks_after, action_velocities
 from envs.navigation.lidar import lidar_cell_tables, lidar_cell_unions, lidar_tables
 from envs.navigation.nh_unicycle import FIELD_RES, REWARD_TERMS, NHUnicycleEnv
@@ -74,12 +81,16 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
     values (``{"start": (N, 3) array}``, ``{"world": ["maze", "forest", ...]}``). Starts and
     goals are drawn as the single env draws them (uniform over free poses with room for the
     circumscribed disk, goal >= 3 m away in the same conservative component), in batches of
-    candidates tested together (``envs.vector.nh_start_goal``). A goal's field is a compiled
-    minimum over the cached grid distances from its cell's corners, written straight into the
-    envs' table (``envs.navigation.distance_field.write_distance_fields``, the arithmetic of the single env's
-    ``distance_fields``); with 128 envs or more, the rows of every node are computed at a
-    world's first reset (about 0.4 s on a 10 m x 10 m world), since the goals of the first
-    resets use most of them anyway.
+    candidates tested together (``envs.vector.nh_start_goal``). A goal's field is the minimum over
+    the cached grid distances from its cell's corners (the arithmetic of the single env's
+    ``distance_fields``). For a named layout, and with 128 envs or more for any world, the rows
+    of every node are computed at a world's first reset (about 0.4 s on a 10 m x 10 m world),
+    since the goals of the first resets use most of them anyway; a goal then keeps only its
+    four rows' slots, and the step reads the field's four corner values at the pose from them
+    (``envs.navigation.distance_field.goal_corner_rows``, ``corner_field_at_kernel``: the same floats),
+    in one world at a time (the first whose rows are kept; a world's 54 MB of rows are not
+    copied). Otherwise (the dict observation, which shows the field; the other worlds) the
+    field is written into the envs' table at the reset (``write_distance_fields``).
 
     ## Random worlds
     ``world="random"`` draws, at every ``reset(seed=...)`` (and the first reset), a pool of
@@ -134,6 +145,13 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         self.observation_space = batch_space(e.observation_space, self.num_envs)
         self.action_space = batch_space(e.action_space, self.num_envs)
         self.continuous = e.action_type == "continuous"
+        sp = self.action_space  # what _check_actions' fast path assumes of the batched discrete space
+        self._fast_actions = (
+            not self.continuous
+            and isinstance(sp, MultiDiscrete)
+            and sp.dtype == np.int64
+            and bool((sp.nvec == 4).all() and (sp.start == 0).all())
+        )
         self._dict_obs = e.obs_type == "dict"
         self._controls = np.array([action_velocities(a, e.speed, e.turn_rate) for a in range(4)])
         self._weights = np.array([e.progress_reward, e.step_cost, e.goal_bonus, e.collision_penalty])
@@ -166,6 +184,10 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         self._prev = np.zeros((n, 2 if self.continuous else 4), dtype=np.float32)
         self._field = np.zeros((n, 1, 1))
         self._fpar, self._fn = np.zeros((n, 7)), np.ones((n, 2), dtype=np.int64)
+        # the envs whose field is read from the kept rows of world slot _row_slot (no field written)
+        self._row_field = np.zeros(n, dtype=bool)
+        self._cslot, self._cw = np.full((n, 4), -1, dtype=np.int64), np.full((n, 4), np.inf)
+        self._row_slot, self._row_tab = -1, np.zeros((1, 1))
         self._obs = np.zeros((n, e.n_rays + 5), dtype=np.float32)
         # the single env's defaults for the arguments it keeps only inside its observation
         sig = {k: p.default for k, p in inspect.signature(NHUnicycleEnv).parameters.items()}
@@ -293,11 +315,25 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
                 ]
             )
             S, G = draw_pairs(world, checker, s, g, self.np_random)
-            if self._field.shape[1] < ny or self._field.shape[2] < nx:
-                grown = np.full((self.num_envs, max(ny, self._field.shape[1]), max(nx, self._field.shape[2])), np.inf)
-                grown[:, : self._field.shape[1], : self._field.shape[2]] = self._field
-                self._field = grown
-            write_distance_fields(self._field, rows, world, G[:, :2], self._field_radius, FIELD_RES)
+            # a goal's field is read from the world's kept rows where it keeps them all (the
+            # default observation; the dict one shows the field), in one world at a time (the
+            # step takes one table of rows; a world is 54 MB of them), else written into the table
+            self._row_field[rows] = False
+            kept = None
+            if not self._dict_obs and (w == self._row_slot or not self._row_field.any()):
+                kept = goal_corner_rows(world, G[:, :2], self._field_radius, FIELD_RES)
+            use_rows = kept is not None
+            if not use_rows:
+                if self._field.shape[1] < ny or self._field.shape[2] < nx:
+                    grown = np.full(
+                        (self.num_envs, max(ny, self._field.shape[1]), max(nx, self._field.shape[2])), np.inf
+                    )
+                    grown[:, : self._field.shape[1], : self._field.shape[2]] = self._field
+                    self._field = grown
+                write_distance_fields(self._field, rows, world, G[:, :2], self._field_radius, FIELD_RES)
+                kept = (self._row_tab, np.zeros((0, 4), dtype=np.int64), np.zeros((0, 4)))
+            else:  # a step on other threads holds the old table, read by none of its envs
+                self._row_slot, self._row_tab = w, kept[0]
             start_state(
                 rows,
                 S,
@@ -305,9 +341,14 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
                 ny,
                 nx,
                 fpar,
+                use_rows,
+                *kept,
                 self._field,
                 self._fn,
                 self._fpar,
+                self._row_field,
+                self._cslot,
+                self._cw,
                 self._pose,
                 self._goal,
                 self._start,
@@ -395,6 +436,10 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
             self._field,
             self._fpar,
             self._fn,
+            self._row_field,
+            self._row_tab,
+            self._cslot,
+            self._cw,
             not self._dict_obs,
             self._obs,
             self._seg,
@@ -406,6 +451,21 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         )
         self.run_blocks(step_kernel, *args, before=before)
         return reward, done
+
+    def _check_actions(self, actions: Any) -> np.ndarray:
+        """The base's check; an int64 array of discrete actions is accepted on one pass over it (the
+        base's ``MultiDiscrete.contains`` took about 19 us of a step at 1024 envs, this 4 us, on
+        ``benchmarks.bench_vector_nh``'s sampled actions): the same arrays pass, as the same object,
+        and the others go through the base's check."""
+        if (
+            self._fast_actions
+            and type(actions) is np.ndarray
+            and actions.dtype == np.int64
+            and actions.shape == (self.num_envs,)
+            and actions.view(np.uint64).max() < 4  # a negative action is a large unsigned one
+        ):
+            return actions
+        return super()._check_actions(actions)
 
     def _step_and_reset(self, actions: np.ndarray, mask: np.ndarray, again: np.ndarray):
         """With several threads, the resets of ``again`` (Python with the GIL: draws, fields) run on
@@ -480,6 +540,22 @@ class NHUnicycleVectorEnv(ArrayVectorEnv):
         for key in list(info):
             info[f"_{key}"] = ones
         return info
+
+    # ------------------------------------------------------------------ pickling
+    def __getstate__(self) -> dict:
+        state = super().__getstate__()
+        state["_row_tab"] = None  # the world's kept rows: its cache does not pickle (rebuilt below)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._row_tab = np.zeros((1, 1))
+        if self._row_field.any():  # the copy's world computes its rows again; the goals give their slots
+            world, rows = self._slots[self._row_slot], np.flatnonzero(self._row_field)
+            precompute_distance_rows(world, self._field_radius, FIELD_RES)
+            self._row_tab, self._cslot[rows], self._cw[rows] = goal_corner_rows(
+                world, self._goal[rows, :2], self._field_radius, FIELD_RES
+            )
 
     # ------------------------------------------------------------------ rendering
     def render(self):

@@ -15,9 +15,9 @@ import numpy as np
 
 from envs.common.angles import wrap_pi_kernel
 from envs.common.jit import njit
-from envs.navigation.collision import sweep_substeps, swept_free
-from envs.navigation.distance_field import field_at_kernel
-from envs.navigation.kinematics import arc_end, arc_poses
+from envs.navigation.collision import sweep_substeps, swept_motion_free
+from envs.navigation.distance_field import corner_field_at_kernel, field_at_kernel
+from envs.navigation.kinematics import arc_end, arc_poses_into
 from envs.navigation.lidar import lidar_union_kernel
 from envs.navigation.observations import observation_from_ranges
 
@@ -41,9 +41,16 @@ def start_state(
     ny,
     nx,
     fpar_w,
+    use_rows,
+    rows_w,
+    slots_w,
+    w_w,
     field,
     fn,
     fpar,
+    row_field,
+    cslot,
+    cw,
     pose,
     goal,
     start,
@@ -58,9 +65,11 @@ def start_state(
     collision,
     prev,
 ):
-    """New episodes of envs ``rows`` from starts ``S`` and goals ``G`` (their fields already written,
-    ``ny`` x ``nx``, parameters ``fpar_w``): the counters cleared, the potential at each start and
-    whether it already lies within the goal's tolerance (``NHUnicycleEnv.reset``'s arithmetic)."""
+    """New episodes of envs ``rows`` from starts ``S`` and goals ``G`` (their fields ``ny`` x ``nx``,
+    parameters ``fpar_w``, already written into ``field``, or with ``use_rows`` read from the world's
+    kept rows ``rows_w`` through the goals' row slots ``slots_w`` and corner weights ``w_w``,
+    ``envs.navigation.distance_field.goal_corner_rows``): the counters cleared, the potential at each
+    start and whether it already lies within the goal's tolerance (``NHUnicycleEnv.reset``'s arithmetic)."""
     for m in range(rows.shape[0]):
         i = rows[m]
         pose[i, :] = S[m]
@@ -71,7 +80,13 @@ def start_state(
         last_mode[i], path[i], switches[i], steps[i], collision[i] = -1, 0.0, 0, 0, False
         terms[i, :] = 0.0
         prev[i, :] = 0.0
-        phi[i] = field_at_kernel(field[i, :ny, :nx], fpar_w, pose[i, 0], pose[i, 1])
+        row_field[i] = use_rows
+        if use_rows:
+            cslot[i, :] = slots_w[m]
+            cw[i, :] = w_w[m]
+            phi[i] = corner_field_at_kernel(rows_w, cslot, cw, i, fpar, ny, nx, pose[i, 0], pose[i, 1])
+        else:
+            phi[i] = field_at_kernel(field[i, :ny, :nx], fpar_w, pose[i, 0], pose[i, 1])
         success[i] = _at_goal(pose[i, 0], pose[i, 1], pose[i, 2], goal, i, tol)
 
 
@@ -120,6 +135,10 @@ def step_kernel(
     field,
     fpar,
     fn,
+    row_field,
+    row_tab,
+    cslot,
+    cw,
     want_obs,
     obs,
     seg,
@@ -131,10 +150,21 @@ def step_kernel(
 ):
     """One step of envs ``lo:hi`` where ``mask`` (into ``reward``, ``done``); the single env's step,
     statement for statement. Each env touches only its own rows, so blocks of envs may run
-    apart (the kernel releases the GIL); the scratch (a start pose, the lidar's buffers) is the
-    block's, allocated once."""
-    p0 = np.empty((1, 3))
+    apart (the kernel releases the GIL); the scratch (the sweep's poses and work, the lidar's
+    buffers) is the block's, allocated once, and a world's collision tables are taken from the
+    stacked ones only where the world changes from one env to the next (six arrays were
+    allocated and six views taken for each env the clearance grid did not clear, a fifth of
+    them at 1024 envs on the maze: a few per cent of the kernel's time on
+    ``benchmarks.bench_vector_nh``'s step). An env with ``row_field`` reads its field from the kept
+    rows ``row_tab`` (its row slots ``cslot``, corner weights ``cw``; ``corner_field_at_kernel``),
+    the others from ``field``; a turn on the spot reads neither (see below)."""
+    F, KA = av.shape[0], av.shape[1]
+    J = 2  # the sweep's poses: grown where a motion needs more sub-steps
+    path_poses, W, U = np.empty((1, J, 3)), np.empty((J, F, KA, 2)), np.empty((J, F, KA, 2))
+    S, axes = np.empty((2 * KA, 2)), np.empty((3 * KA, 2))
     scratch = (np.empty(rays.shape[1]), np.empty((4, rays.shape[1])), np.empty((4, 8)))
+    wc = 0
+    bvw, bnw, bhw, bkw, bboxw, boundsw = bv[0], bn[0], bh[0], bk[0], bbox[0], bounds[0]
     for i in range(lo, hi):
         if not mask[i]:
             continue
@@ -146,7 +176,8 @@ def step_kernel(
         else:
             mode = int(act[i, 0])
             v, om = controls[mode, 0], controls[mode, 1]
-            prev[i, :] = 0.0
+            for k in range(prev.shape[1]):
+                prev[i, k] = 0.0
             prev[i, mode] = 1.0
         if last_mode[i] >= 0 and mode != last_mode[i]:
             switches[i] += 1
@@ -155,6 +186,9 @@ def step_kernel(
         terms[i, 0], terms[i, 1], terms[i, 2], terms[i, 3] = 0.0, -weights[1], 0.0, 0.0
         x, y, th = pose[i, 0], pose[i, 1], pose[i, 2]
         w = wid[i]
+        if w != wc:
+            wc = w
+            bvw, bnw, bhw, bkw, bboxw, boundsw = bv[w], bn[w], bh[w], bk[w], bbox[w], bounds[w]
         # CollisionChecker.motion_free: the clearance-grid proof first, then the sweep
         fx, fy = (x - gpar[w, 0]) / gpar[w, 2], (y - gpar[w, 1]) / gpar[w, 2]
         ix, iy = int(fx + 0.5), int(fy + 0.5)
@@ -164,19 +198,31 @@ def step_kernel(
         free = lb > R + abs(v) * dt + 1e-9
         if not free:
             n, delta = sweep_substeps(v, om, dt, R, is_disk, margin)
-            p0[0, 0], p0[0, 1], p0[0, 2] = x, y, th
-            free = swept_free(
-                arc_poses(p0, v, om, dt, n), delta, disk_r, av, an, bv[w], bn[w], bh[w], bk[w], bbox[w], bounds[w]
-            )[0]
+            if n + 1 > J:
+                J = n + 1
+                path_poses, W, U = np.empty((1, J, 3)), np.empty((J, F, KA, 2)), np.empty((J, F, KA, 2))
+            arc_poses_into(path_poses, 0, x, y, th, v, om, dt, n)
+            free = swept_motion_free(
+                path_poses, 0, n + 1, delta, disk_r, av, an, bvw, bnw, bhw, bkw, bboxw, boundsw, W, U, S, axes
+            )
         collision[i] = not free
         if not free:
             terms[i, 3] = -weights[3]
         else:
-            x, y, th = arc_end(x, y, th, v, om, dt)
+            x1, y1, th = arc_end(x, y, th, v, om, dt)
             th = wrap_pi_kernel(th)
-            pose[i, 0], pose[i, 1], pose[i, 2] = x, y, th
+            pose[i, 0], pose[i, 1], pose[i, 2] = x1, y1, th
             path[i] += abs(v) * dt
-            f = field_at_kernel(field[i, : fn[i, 0], : fn[i, 1]], fpar[i], x, y)
+            # where the point has not moved (a turn on the spot) the field there is the potential
+            # held, phi[i] being the field at the pose throughout (the same float: the same
+            # arithmetic on the same x and y; half the look-ups under random actions)
+            f = phi[i]
+            if x1 != x or y1 != y:
+                x, y = x1, y1
+                if row_field[i]:
+                    f = corner_field_at_kernel(row_tab, cslot, cw, i, fpar, fn[i, 0], fn[i, 1], x, y)
+                else:
+                    f = field_at_kernel(field[i, : fn[i, 0], : fn[i, 1]], fpar[i], x, y)
             if f < np.inf and phi[i] < np.inf:
                 terms[i, 0] = weights[0] * (phi[i] - f)
             phi[i] = f
