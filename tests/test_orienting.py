@@ -285,3 +285,150 @@ def test_bad_parts_still_raise_through_the_public_paths():
         PartModel.build(PARTS["square"], np.array([5.0, 5.0]), "push", 8)
     with pytest.raises(ValueError, match="com"):
         radius_function(PARTS["square"], checked=True)  # checked takes validate_part's com
+
+
+# The numpy formulations the compiled paths of a random part's model replaced (the vector env's
+# pool, benchmarks/bench_vector.py, random parts): the same floats and draws, to the bit.
+
+
+def _numpy_random_part(np_random, n_vertices=None, min_vertices=3, max_vertices=10):
+    if n_vertices is None:
+        n_vertices = int(np_random.integers(min_vertices, max_vertices + 1))
+    while True:
+        gaps = np_random.uniform(0.3, 1.0, size=n_vertices)
+        gaps = gaps / gaps.sum() * (2 * np.pi)
+        if gaps.max() >= 0.9 * np.pi or gaps.min() < 0.05:
+            continue
+        angles = np_random.uniform(0.0, 2 * np.pi) + gaps.cumsum()
+        radii = np_random.uniform(0.4, 1.0, size=n_vertices)
+        x, y = radii * np.cos(angles), radii * np.sin(angles)
+        area = 0.5 * float((x * np.roll(y, -1) - np.roll(x, -1) * y).sum())
+        if area > 0.25:
+            return np.column_stack([x, y])
+
+
+def _numpy_wrap(a):
+    out = np.mod(a, 2 * np.pi)
+    return np.where(out >= 2 * np.pi, 0.0, out)
+
+
+def _numpy_radius(hull_rel):
+    nxt = np.concatenate((hull_rel[1:], hull_rel[:1]))
+    edge = nxt - hull_rel
+    normal = _numpy_wrap(np.arctan2(edge[:, 1], edge[:, 0]) - np.pi / 2)
+    order = np.argsort(normal)
+    return normal[order], nxt[order]
+
+
+def _numpy_extrema(b, w):
+    tol = 1e-12 * np.sqrt(np.max(np.sum(w * w, axis=1)))
+    sb, cb = np.sin(b), np.cos(b)
+    d_right = -w[:, 0] * sb + w[:, 1] * cb
+    wp = np.roll(w, 1, axis=0)
+    d_left = -wp[:, 0] * sb + wp[:, 1] * cb
+    d_end = -w[:, 0] * np.roll(sb, -1) + w[:, 1] * np.roll(cb, -1)
+    minima = b[(d_left < -tol) & (d_right > tol)]
+    peak = (d_right > tol) & (d_end < -tol)
+    return np.sort(minima), np.sort(_numpy_wrap(np.arctan2(w[peak, 1], w[peak, 0])))
+
+
+def _numpy_period(stable, unstable, base):
+    m = len(stable)
+    for k in sorted((k for k in range(base, m + 1, base) if m % k == 0), reverse=True):
+        T = 2 * np.pi / k
+        if all(
+            np.abs(np.mod((p + T)[:, None] - p[None, :] + np.pi, 2 * np.pi) - np.pi).min(axis=1).max(initial=0.0)
+            <= 1e-9
+            for p in (stable, unstable)
+        ):
+            return k
+    return base
+
+
+def _windows_widths(F):
+    # goldberg_widths over TransferFunction.windows (its lists and bisect)
+    u, n = F.step_starts, F.n_per_period
+    widths = [max(b - a for a, b in zip(u, u[1:]))]
+    while n > 1:
+        wins = F.windows(widths[-1])
+        widths.append(max(end - start for _, _, start, end in wins))
+        if any(j - k >= n - 1 for k, j, _, _ in wins):
+            break
+    return np.array(widths)
+
+
+def _same(a, b):
+    a, b = np.asarray(a), np.asarray(b)
+    return a.shape == b.shape and a.dtype == b.dtype and np.array_equal(a.view(np.uint8), b.view(np.uint8))
+
+
+def test_numbas_sine_and_cosine_are_numpys():
+    """The premise of the compiled ``random_part`` and ``extrema``: numpy's float64 sine and cosine
+    (the C library's) and numba's give the same floats."""
+    from envs.common.jit import njit
+
+    @njit
+    def sin_cos(a):
+        s, c = np.empty(a.shape[0]), np.empty(a.shape[0])
+        for i in range(a.shape[0]):
+            s[i], c[i] = np.sin(a[i]), np.cos(a[i])
+        return s, c
+
+    rng = np.random.default_rng(0)
+    for a in (rng.uniform(0.0, 14.0, 200_000), rng.uniform(-1e3, 1e3, 50_000), rng.uniform(0.0, 14.0, 7)):
+        s, c = sin_cos(a)
+        assert _same(s, np.sin(a)) and _same(c, np.cos(a))
+
+
+def test_compiled_sums_and_wraps_are_numpys():
+    from envs.orienting.parts import _pairwise_sum
+    from envs.orienting.radius import _wrapped_sorted
+
+    rng = np.random.default_rng(1)
+    for n in [*range(0, 40), 127, 128, 129, 136, 300, 1031, 5000]:
+        for _ in range(200):
+            a = rng.standard_normal(n) * 10.0 ** rng.integers(-3, 4, n)
+            assert _pairwise_sum(a) == a.sum()
+            assert _same(_wrapped_sorted(a), np.sort(_numpy_wrap(a)))
+    tiny = np.array([-1e-300, -0.0, 0.0, 2 * np.pi, -2 * np.pi, np.nextafter(2 * np.pi, 0.0), -1e-17])
+    assert _same(_wrapped_sorted(tiny), np.sort(_numpy_wrap(tiny)))
+
+
+def test_random_part_draws_as_the_numpy_expressions_did():
+    from envs.orienting.parts import random_part
+
+    for seed in range(300):
+        a, b = np.random.default_rng(seed), np.random.default_rng(seed)
+        for _ in range(5):
+            assert _same(random_part(a), _numpy_random_part(b))
+        assert a.bit_generator.state == b.bit_generator.state
+    a, b = np.random.default_rng(7), np.random.default_rng(7)
+    for n in (3, 8, 9, 16, 17):  # the pairwise sums' branches
+        assert _same(random_part(a, n_vertices=n), _numpy_random_part(b, n_vertices=n))
+
+
+def test_compiled_model_pieces_are_the_numpy_formulations():
+    """The radius function's pieces, its extrema, the period and Goldberg's widths of random
+    parts, named ones and symmetric ones, against the numpy expressions they replaced."""
+    from envs.common.geometry import convex_hull_cycle
+    from envs.orienting.optimal_plans import goldberg_widths
+    from envs.orienting.parts import part_centroid, random_part
+    from envs.orienting.radius import diameter_function, radius_function
+    from envs.orienting.transfer import _find_period, push_function, squeeze_function
+
+    rng = np.random.default_rng(11)
+    parts = [random_part(rng) for _ in range(300)] + list(PARTS.values())
+    for k in (3, 4, 5, 6, 8):  # regular polygons, turned: symmetries to find
+        a = rng.uniform(0, 2 * np.pi) + 2 * np.pi * np.arange(k) / k
+        parts.append(np.column_stack([np.cos(a), np.sin(a)]))
+    for v in parts:
+        c = part_centroid(np.asarray(v, dtype=float))
+        r = radius_function(v)
+        b, w = _numpy_radius(convex_hull_cycle(np.asarray(v, dtype=float)) - c)
+        assert _same(r.breaks, b) and _same(r.weights, w)
+        for f, base, F in ((r, 1, push_function(v)), (diameter_function(v), 2, squeeze_function(v))):
+            lo, hi = f.extrema()
+            nlo, nhi = _numpy_extrema(f.breaks, f.weights)
+            assert _same(lo, nlo) and _same(hi, nhi)
+            assert _find_period(lo, hi, base) == _numpy_period(lo, hi, base)
+            assert _same(goldberg_widths(F), _windows_widths(F))

@@ -420,3 +420,33 @@ def test_spin_pool_shares_only_where_it_is_faster(monkeypatch):
     period(1.0, 2.0)  # the machine frees a core: the probe wins, sharing again
     assert pool._share
     vec.close()
+
+
+def test_table_rows_are_their_models_and_free_rows_skip_the_used():
+    """``PartTables.write``'s compiled row: every column its model's (``separated`` is
+    ``classes_separated``, computed there); ``free_rows``: the lowest rows neither array names."""
+    from envs.common.angles import TWO_PI
+    from envs.vector.part_tables import PartTables
+
+    vec = PushOrientVectorEnv(num_envs=16, part="random", part_pool_size=8, part_reuse=1, mode="squeeze")
+    vec.reset(seed=4)
+    for _ in range(30):
+        vec.step(vec.action_space.sample())
+    t = vec._tables
+    rows = sorted({int(r) for r in np.concatenate([vec._pool, vec._rows])})
+    for r in rows:
+        m = t.models[r]
+        F = m.transfer
+        M, n = len(F.stable), F.n_per_period
+        assert t.Ms[r] == M and t.ns[r] == n and t.periods[r] == F.period
+        assert t.uf[r, : M + 1].tolist() == F._full_turn[0] and t.cs[r] == F._full_turn[2]
+        assert t.stable[r, :M].tolist() == list(F.stable_angles)
+        assert tuple(t.us[r, : n + 1].tolist()) == F.step_starts and tuple(t.svs[r, :n].tolist()) == F.step_values
+        assert t.separated[r] == F.classes_separated
+        assert np.array_equal(t.pot[r], m.potential_obs)
+        assert t.optimal[r] == m.optimal_pushes and t.goldberg[r] == m.goldberg_pushes
+    assert t.uf[rows[0], 0] + TWO_PI == t.uf[rows[0], t.Ms[rows[0]]]
+    tables = PartTables(8, capacity=6)
+    got = tables.free_rows(3, np.array([0, 2], dtype=np.int64), np.array([2, 3, 5], dtype=np.int64))
+    assert got.tolist() == [1, 4, 6] and got.dtype == np.int64
+    assert tables.free_rows(2, np.arange(6), np.zeros(0, dtype=np.int64)).tolist() == [6, 7]

@@ -25,6 +25,7 @@ import numpy as np
 
 from envs.common.angles import TWO_PI
 from envs.common.checks import check_int
+from envs.common.jit import njit
 from envs.orienting.belief import Belief
 from envs.orienting.costs import MAX_PUSHES
 from envs.orienting.transfer import WIDTH_MARGIN, TransferFunction
@@ -41,22 +42,65 @@ def goldberg_widths(F: TransferFunction) -> np.ndarray:
     ``Theta_1`` is the widest step; ``Theta_{i+1}`` the widest interval whose image is narrower
     than ``Theta_i``; the sequence ends once an interval of a whole period qualifies.
     """
-    u = F.step_starts
-    n = F.n_per_period
-    widths = [max(b - a for a, b in zip(u, u[1:]))]
+    # compiled over the steps' arrays, the floats of TransferFunction.windows over its lists
+    # (a fifth of a random part's model in the vector env's pool: benchmarks/bench_vector.py,
+    # random parts)
+    widths, status = _goldberg_kernel(np.array(F.step_starts), np.array(F.step_values), F.period, WIDTH_MARGIN)
+    if status == 1:
+        raise RuntimeError("Goldberg's iteration made no progress (degenerate push function)")
+    if status == 2:
+        raise RuntimeError("Goldberg's iteration did not terminate")
+    return widths
+
+
+@njit
+def _goldberg_kernel(u, s, T, margin):
+    """``goldberg_widths``' widths and 0, or 1 (no progress) or 2 (no end) after the widths so
+    far. ``u``, ``s``: the step starts (``n + 1``) and values (``n``) of one period ``T``; the
+    windows of a width ``tau`` are ``TransferFunction.windows``' (its lists lifted over three
+    periods, ``bisect_left``'s search)."""
+    n = s.shape[0]
+    out = np.empty(4 * n + 3)
+    w = u[1] - u[0]
+    for i in range(1, n):
+        w = max(w, u[i + 1] - u[i])
+    out[0] = w
     if n == 1:  # one stable orientation per period: a single push orients the part
-        return np.array(widths)
+        return out[:1], 0
+    U = np.empty(3 * n + 1)
+    S = np.empty(3 * n)
+    for i in range(3):
+        for x in range(n):
+            U[i * n + x] = u[x] + i * T
+            S[i * n + x] = s[x] + i * T
+    U[3 * n] = u[0] + 3 * T
+    count = 1
     while True:
-        wins = F.windows(widths[-1])
-        widths.append(max(end - start for _, _, start, end in wins))
-        if any(j - k >= n - 1 for k, j, _, _ in wins):
+        bound = out[count - 1] - margin
+        whole = False
+        for k in range(n):
+            key = S[k] + bound
+            lo, hi = 0, 3 * n  # bisect.bisect_left(S, key), less one
+            while lo < hi:
+                mid = (lo + hi) // 2
+                if S[mid] < key:
+                    lo = mid + 1
+                else:
+                    hi = mid
+            j = lo - 1
+            width = U[j + 1] - U[k]
+            w = width if k == 0 else max(w, width)
+            whole = whole or j - k >= n - 1
+        out[count] = w
+        count += 1
+        if whole:
             # some window holds a whole period: the first push, from the whole circle, lands
             # in an interval narrower than the previous width (the loop's exit, Theta >= T)
-            return np.array(widths)
-        if widths[-1] <= widths[-2] + WIDTH_MARGIN:
-            raise RuntimeError("Goldberg's iteration made no progress (degenerate push function)")
-        if len(widths) > 4 * n + 2:
-            raise RuntimeError("Goldberg's iteration did not terminate")
+            return out[:count], 0
+        if out[count - 1] <= out[count - 2] + margin:
+            return out[:count], 1
+        if count > 4 * n + 2:
+            return out[:count], 2
 
 
 def _offset_images(F: TransferFunction, n_angles: int) -> np.ndarray:

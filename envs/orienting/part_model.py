@@ -42,6 +42,7 @@ import numpy as np
 from gymnasium import spaces
 
 from envs.common.angles import wrap_2pi_float
+from envs.common.jit import njit
 from envs.orienting.belief import Belief
 from envs.orienting.costs import MAX_PUSHES
 from envs.orienting.optimal_plans import goldberg_widths, shortest_grid_plan
@@ -154,9 +155,22 @@ class PartModel:
         samples = F.potential.on_grid(n_bins)  # the potential at 2*pi*b/n_bins
         goldberg = len(goldberg_widths(F))
         best = goldberg if optimum is None else optimum(F)
-        return cls(
-            vertices, com, F, (samples / samples.max()).astype(np.float32), goldberg, -1 if best is None else int(best)
-        )
+        return cls(vertices, com, F, _over_max_f32(samples), goldberg, -1 if best is None else int(best))
+
+
+@njit
+def _over_max_f32(samples):
+    # (samples / samples.max()).astype(np.float32), in one compiled call for a random part's
+    # model in the vector env's pool (benchmarks/bench_vector.py, random parts)
+    if samples.shape[0] == 0:
+        raise ValueError("zero-size array to reduction operation maximum which has no identity")
+    top = samples[0]
+    for x in samples:
+        top = max(top, x)
+    out = np.empty(samples.shape[0], np.float32)
+    for i in range(samples.shape[0]):
+        out[i] = samples[i] / top
+    return out
 
 
 def draw_part_model(np_random: np.random.Generator, build: Callable[[np.ndarray], PartModel]) -> PartModel:

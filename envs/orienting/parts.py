@@ -117,23 +117,117 @@ def random_part(
         n_vertices = int(np_random.integers(min_vertices, max_vertices + 1))
     if n_vertices < 3:
         raise ValueError(f"n_vertices must be >= 3, got {n_vertices}")
+    # compiled between the draws (a fifth of a random part's model in the vector env's pool was
+    # about twenty small numpy calls: benchmarks/bench_vector.py, random parts), the floats and
+    # draws of the numpy expressions they replaced:
+    #   gaps = np_random.uniform(0.3, 1.0, size=n); gaps = gaps / gaps.sum() * TWO_PI
+    #   rejected when gaps.max() >= 0.9 * np.pi or gaps.min() < 0.05, else
+    #   angles = np_random.uniform(0.0, TWO_PI) + gaps.cumsum()
+    #   radii = np_random.uniform(0.4, 1.0, size=n); x, y = radii * np.cos(angles), radii * np.sin(angles)
+    #   area = 0.5 * float((x * y1 - x1 * y).sum())  (x1, y1: shifted by one vertex)
+    # uniform(lo, hi) is lo + (hi - lo) * random(), one double each, as numpy's Generator draws it;
+    # numpy's sum is pairwise (_pairwise_sum), its float64 sine and cosine are the C library's,
+    # as numba's are (the same floats: tests/test_orienting.py)
     while True:
-        gaps = np_random.uniform(0.3, 1.0, size=n_vertices)
-        gaps = gaps / gaps.sum() * TWO_PI
-        if gaps.max() >= 0.9 * np.pi or gaps.min() < 0.05:
+        cum = _gap_angles(np_random.random(n_vertices))
+        if cum is None:  # a gap of at least 0.9 pi or below 0.05 rad
             continue
-        angles = np_random.uniform(0.0, TWO_PI) + gaps.cumsum()
-        radii = np_random.uniform(0.4, 1.0, size=n_vertices)
-        x, y = radii * np.cos(angles), radii * np.sin(angles)
-        # reject slivers: a part must be a solid, pushable body (the shoelace over x, y and
-        # their shift by one vertex; slices, not np.roll, which took a tenth of a random
-        # part's model in the vector env's pool: benchmarks/bench_vector.py, random parts)
-        x1, y1 = np.concatenate((x[1:], x[:1])), np.concatenate((y[1:], y[:1]))
-        area = 0.5 * float((x * y1 - x1 * y).sum())
-        if area > 0.25:
-            v = np.empty((n_vertices, 2))  # np.column_stack([x, y]), without its checks
-            v[:, 0], v[:, 1] = x, y
+        v, area = _star_vertices(np_random.random(n_vertices + 1), cum)
+        if area > 0.25:  # not a sliver: a solid, pushable body
             return v
+
+
+@njit
+def _pairwise_sum(a):
+    # np.add.reduce's floats over a contiguous float64 array: numpy's pairwise_sum from the
+    # identity 0.0, a block of up to 128 items summed by _block, a longer run as the sum of its
+    # halves (cut at a multiple of 8), here without recursion (numba caches no recursive kernel)
+    n = a.shape[0]
+    if n <= 128:
+        return 0.0 + _block(a, 0, n)
+    los, ns, stage, left = np.empty(64, np.int64), np.empty(64, np.int64), np.empty(64, np.int64), np.empty(64)
+    top, out = 0, 0.0
+    los[0], ns[0], stage[0] = 0, n, 0
+    while top >= 0:  # the halving tree depth first, each run's halves added once both are summed
+        lo, m = los[top], ns[top]
+        if m <= 128:
+            out = _block(a, lo, m)
+            top -= 1
+            continue
+        half = m // 2
+        half -= half % 8
+        if stage[top] == 0:
+            stage[top] = 1
+            top += 1
+            los[top], ns[top], stage[top] = lo, half, 0
+        elif stage[top] == 1:
+            left[top], stage[top] = out, 2
+            top += 1
+            los[top], ns[top], stage[top] = lo + half, m - half, 0
+        else:
+            out = left[top] + out
+            top -= 1
+    return 0.0 + out
+
+
+@njit
+def _block(a, lo, n):
+    # numpy's pairwise_sum of n <= 128 items from a[lo]: a plain loop below 8, else eight
+    # accumulators, their sum in pairs, then the rest
+    if n < 8:
+        res = 0.0
+        for i in range(lo, lo + n):
+            res += a[i]
+        return res
+    r = a[lo : lo + 8].copy()
+    i = 8
+    while i < n - n % 8:
+        for j in range(8):
+            r[j] += a[lo + i + j]
+        i += 8
+    res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
+
+
+@njit
+def _gap_angles(u):
+    """The gaps ``uniform(0.3, 1.0)`` of the doubles ``u``, normalised to a turn, cumulated; None
+    where a normalised gap is at least ``0.9 * pi`` or below 0.05."""
+    n = u.shape[0]
+    gaps = np.empty(n)
+    for i in range(n):
+        gaps[i] = 0.3 + (1.0 - 0.3) * u[i]
+    total = _pairwise_sum(gaps)
+    out = np.empty(n)
+    acc = 0.0
+    for i in range(n):
+        g = gaps[i] / total * TWO_PI
+        if g >= 0.9 * np.pi or g < 0.05:
+            return None
+        acc = g if i == 0 else acc + g
+        out[i] = acc
+    return out
+
+
+@njit
+def _star_vertices(u, cum):
+    """The vertices at angles ``uniform(0, TWO_PI) + cum`` and radii ``uniform(0.4, 1.0)`` (the
+    doubles ``u``: the start, then one per vertex), and their shoelace area."""
+    n = cum.shape[0]
+    start = 0.0 + (TWO_PI - 0.0) * u[0]
+    v = np.empty((n, 2))
+    for i in range(n):
+        r = 0.4 + (1.0 - 0.4) * u[i + 1]
+        a = start + cum[i]
+        v[i, 0], v[i, 1] = r * np.cos(a), r * np.sin(a)
+    terms = np.empty(n)
+    for i in range(n):
+        j = (i + 1) % n
+        terms[i] = v[i, 0] * v[j, 1] - v[j, 0] * v[i, 1]
+    return v, 0.5 * _pairwise_sum(terms)
 
 
 def add_part_argument(parser: argparse.ArgumentParser, default: str) -> None:

@@ -75,28 +75,30 @@ class PiecewiseSinusoid:
         """
         b = self.breaks
         w = self.weights
-        # numpy's sin/cos (the kernel's arithmetic is exact: the same floats as numpy's)
-        minima, peak = _extremum_masks(b, w, np.sin(b), np.cos(b), _EXTREMUM_TOL)
-        maxima = wrap_2pi(np.arctan2(w[peak, 1], w[peak, 0]))
-        return np.sort(minima), np.sort(np.atleast_1d(maxima))
+        # compiled, the floats of the numpy expressions this replaced but numpy's arctan2 (numpy's
+        # float64 sine and cosine are the C library's, as numba's are; its arctan2 is not)
+        minima, wy, wx = _extremum_masks(b, w, _EXTREMUM_TOL)
+        return minima, _wrapped_sorted(np.arctan2(wy, wx))
 
 
 @njit
-def _extremum_masks(b, w, sb, cb, rel):
-    """``extrema``' classification: ``(minima, peak)``, the breaks where the derivative jumps
-    from below ``-tol`` to above ``tol`` and the pieces rising at their start and falling at
-    their end, from the breaks' sines and cosines (piece ``k`` ends at ``b[k + 1]``, cyclically).
-    The derivative of ``w . u(phi)`` is ``-w_x sin(phi) + w_y cos(phi)``, the operations of the
-    numpy expressions this replaced (a fifth of a random part's model in the vector env's pool,
-    ``benchmarks/bench_vector.py``, random parts)."""
+def _extremum_masks(b, w, rel):
+    """``extrema``' classification: ``(minima, wy, wx)``, the breaks where the derivative jumps
+    from below ``-tol`` to above ``tol`` (sorted) and the weights' columns (of ``w``'s rows) of
+    the pieces rising at their start and falling at their end, from the breaks' sines and
+    cosines (``np.sin(b)``, ``np.cos(b)``'s floats; piece ``k`` ends at ``b[k + 1]``,
+    cyclically). The derivative of ``w . u(phi)`` is ``-w_x sin(phi) + w_y cos(phi)``, the
+    operations of the numpy expressions this replaced (a fifth of a random part's model in the
+    vector env's pool, ``benchmarks/bench_vector.py``, random parts)."""
     n = b.shape[0]
+    sb, cb = np.sin(b), np.cos(b)
     scale2 = 0.0
     for k in range(n):
         scale2 = max(scale2, w[k, 0] * w[k, 0] + w[k, 1] * w[k, 1])
     tol = rel * np.sqrt(scale2)
     is_min = np.zeros(n, np.bool_)
     peak = np.zeros(n, np.bool_)
-    count = 0
+    count = n_peaks = 0
     for k in range(n):
         p, q = (k - 1) % n, (k + 1) % n
         d_right = -w[k, 0] * sb[k] + w[k, 1] * cb[k]  # at the start of piece k, from piece k
@@ -105,13 +107,43 @@ def _extremum_masks(b, w, sb, cb, rel):
         is_min[k] = d_left < -tol and d_right > tol
         peak[k] = d_right > tol and d_end < -tol
         count += is_min[k]
+        n_peaks += peak[k]
     minima = np.empty(count)
-    j = 0
+    wy, wx = np.empty(n_peaks), np.empty(n_peaks)
+    i = j = 0
     for k in range(n):
         if is_min[k]:
-            minima[j] = b[k]
+            minima[i] = b[k]
+            i += 1
+        if peak[k]:
+            wy[j], wx[j] = w[k, 1], w[k, 0]
             j += 1
-    return minima, peak
+    return np.sort(minima), wy, wx
+
+
+@njit
+def _mod_2pi(a):
+    # np.mod(a, TWO_PI)'s float (numpy's divmod: fmod, then the divisor's sign)
+    m = np.fmod(a, TWO_PI)
+    if m == 0.0:
+        return 0.0
+    return m + TWO_PI if m < 0.0 else m
+
+
+@njit
+def _wrap_2pi(a):
+    # envs.common.angles.wrap_2pi's float: np.mod, exactly 2*pi (tiny negatives) to 0
+    m = _mod_2pi(a)
+    return 0.0 if m >= TWO_PI else m
+
+
+@njit
+def _wrapped_sorted(a):
+    """``np.sort(wrap_2pi(a))`` of a float array."""
+    out = np.empty(a.shape[0])
+    for i in range(a.shape[0]):
+        out[i] = _wrap_2pi(a[i])
+    return np.sort(out)
 
 
 # n -> (the grid's angles reduced as __call__ reduces them, their cosines, their sines)
@@ -130,15 +162,43 @@ def _on_grid(breaks, weights, p, c, s):
     return out
 
 
-def _radius_of_hull(hull_rel: np.ndarray) -> PiecewiseSinusoid:
-    """r(phi) for hull vertices relative to the com (CCW): vertex i supports its normal cone,
-    which runs from the normal of edge (i-1, i) to the normal of edge (i, i+1)."""
-    nxt = np.concatenate((hull_rel[1:], hull_rel[:1]))
-    edge = nxt - hull_rel  # edge i: v_i -> v_{i+1}
-    normal = wrap_2pi(np.arctan2(edge[:, 1], edge[:, 0]) - np.pi / 2)  # outward for CCW
-    # The piece starting at the normal of edge i is supported by vertex i+1.
+def _radius_of_hull(hull: np.ndarray, com: np.ndarray) -> PiecewiseSinusoid:
+    """r(phi) for the hull's vertices (CCW) relative to the com: vertex i supports its normal
+    cone, which runs from the normal of edge (i-1, i) to the normal of edge (i, i+1)."""
+    # numpy's expressions' floats, numpy's arctan2 on the edges' columns as they had them
+    # (benchmarks/bench_vector.py, random parts: a sixth of a random part's model)
+    nxt, edge = _hull_edges(hull, com)  # edge i: v_i -> v_{i+1}
+    # The piece starting at the normal of edge i (outward for CCW) is supported by vertex i+1.
+    return PiecewiseSinusoid(*_pieces(np.arctan2(edge[:, 1], edge[:, 0]), nxt))
+
+
+@njit
+def _hull_edges(hull, com):
+    """``(nxt, edge)``: ``rel = hull - com`` shifted by one vertex, and ``nxt - rel``."""
+    n = hull.shape[0]
+    nxt = np.empty((n, 2))
+    edge = np.empty((n, 2))
+    for i in range(n):
+        j = (i + 1) % n
+        x0, y0 = hull[i, 0] - com[0], hull[i, 1] - com[1]
+        x1, y1 = hull[j, 0] - com[0], hull[j, 1] - com[1]
+        nxt[i, 0], nxt[i, 1] = x1, y1
+        edge[i, 0], edge[i, 1] = x1 - x0, y1 - y0
+    return nxt, edge
+
+
+@njit
+def _pieces(angle, nxt):
+    """The breaks ``wrap_2pi(angle - pi / 2)`` sorted and the rows of ``nxt`` in their order."""
+    n = angle.shape[0]
+    normal = np.empty(n)
+    for i in range(n):
+        normal[i] = _wrap_2pi(angle[i] - np.pi / 2)
     order = np.argsort(normal)
-    return PiecewiseSinusoid(normal[order], nxt[order])
+    weights = np.empty((n, 2))
+    for i in range(n):
+        weights[i, 0], weights[i, 1] = nxt[order[i], 0], nxt[order[i], 1]
+    return normal[order], weights
 
 
 def _diameter_of(r: PiecewiseSinusoid) -> PiecewiseSinusoid:
@@ -176,7 +236,7 @@ def radius_function(vertices, com=None, *, checked: bool = False) -> PiecewiseSi
         v, c = vertices, com
     else:
         v, c = validate_part(vertices, com)
-    return _radius_of_hull(convex_hull_cycle(v) - c)  # convex_hull's cycle: the same pieces
+    return _radius_of_hull(convex_hull_cycle(v), c)  # convex_hull's cycle: the same pieces
 
 
 def diameter_function(vertices, com=None, *, checked: bool = False) -> PiecewiseSinusoid:

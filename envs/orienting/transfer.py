@@ -36,6 +36,7 @@ from functools import cached_property
 import numpy as np
 
 from envs.common.angles import TWO_PI, wrap_2pi, wrap_2pi_float
+from envs.common.jit import njit
 from envs.orienting.radius import PiecewiseSinusoid, diameter_function, radius_function
 
 __all__ = [
@@ -261,28 +262,62 @@ def _find_period(stable: np.ndarray, unstable: np.ndarray, base: int) -> int:
     """Largest k (a multiple of ``base``) such that both extremum sets are invariant under a
     rotation by 2*pi/k. The transfer function depends only on these sets, so this is the
     exact symmetry of F. k must divide the number of stable points (orbits have size k)."""
-    m = len(stable)
-    s = stable.tolist()
-    for k in sorted((k for k in range(base, m + 1, base) if m % k == 0), reverse=True):
-        if k == base:  # the answer whether or not the sets pass the test
-            break
-        T = TWO_PI / k
-        # cheap rejection first: the first stable point's image must be a stable point (the
-        # numpy expression's floats, term by term, over plain floats: a handful of points, where
-        # numpy's calls were a tenth of a random part's model, benchmarks/bench_vector.py)
-        gap = min(abs((x - s[0] - T + math.pi) % TWO_PI - math.pi) for x in s)
-        if gap > _PERIOD_TOL:
+    return _period_kernel(stable, unstable, base, _PERIOD_TOL, -1)[0]
+
+
+@njit
+def _period_kernel(stable, unstable, base, tol, k_given):
+    """``(k, u, s)``: ``k_given``, or where it is -1 ``_find_period``'s k; for ``k == 1`` the steps
+    of ``_one_period(stable, unstable, len(stable), TWO_PI)``, else empty arrays."""
+    k = _largest_symmetry(stable, unstable, base, tol) if k_given == -1 else k_given
+    if k == 1:
+        u, s = _one_period(stable, unstable, stable.shape[0], TWO_PI)
+        return k, u, s
+    return k, np.empty(0), np.empty(0)
+
+
+@njit
+def _largest_symmetry(stable, unstable, base, tol):
+    # _find_period's search, compiled (the numpy expressions' floats, term by term: a handful of
+    # points, where numpy's calls were a tenth of a random part's model in the vector env's
+    # pool, benchmarks/bench_vector.py, random parts): the multiples k of base dividing m,
+    # largest first; k == base is the answer whether or not the sets pass the test
+    m = stable.shape[0]
+    for k in range(m, base, -1):
+        if k % base or m % k:
             continue
-        ok = True
-        for pts in (stable, unstable):
-            # circular distance from each rotated point to its nearest original point
-            dev = np.abs(np.mod((pts + T)[:, None] - pts[None, :] + np.pi, TWO_PI) - np.pi)
-            if dev.min(axis=1).max(initial=0.0) > _PERIOD_TOL:
-                ok = False
-                break
-        if ok:
+        T = TWO_PI / k
+        # cheap rejection first: the first stable point's image must be a stable point
+        gap = np.inf
+        for x in stable:
+            gap = min(gap, abs(_mod_2pi(x - stable[0] - T + np.pi) - np.pi))
+        if gap > tol:
+            continue
+        if _rotation_deviation(stable, T) <= tol and _rotation_deviation(unstable, T) <= tol:
             return k
     return base
+
+
+@njit
+def _rotation_deviation(pts, T):
+    # np.abs(np.mod((pts + T)[:, None] - pts[None, :] + np.pi, TWO_PI) - np.pi).min(axis=1).max(initial=0.0):
+    # the circular distance from each rotated point to its nearest original point, at most
+    out = 0.0
+    for i in range(pts.shape[0]):
+        near = np.inf
+        for j in range(pts.shape[0]):
+            near = min(near, abs(_mod_2pi(pts[i] + T - pts[j] + np.pi) - np.pi))
+        out = max(out, near)
+    return out
+
+
+@njit
+def _mod_2pi(a):
+    # np.mod(a, TWO_PI) and Python's a % TWO_PI (fmod, then the divisor's sign; 0.0 for 0)
+    m = np.fmod(a, TWO_PI)
+    if m == 0.0:
+        return 0.0
+    return m + TWO_PI if m < 0.0 else m
 
 
 def _symmetrise(pts: np.ndarray, k: int) -> np.ndarray:
@@ -325,27 +360,46 @@ def _transfer(
     """The step function of ``potential``'s extrema; ``k``: impose the period ``2*pi/k`` (the
     extremum sets must be invariant under it) instead of finding the largest."""
     stable, unstable = _extrema(potential, beta)
-    if k is None:
-        k = _find_period(stable, unstable, base)
+    # k (_find_period's unless given) and one period of steps [u_i, u_{i+1}) -> s_i, starting at
+    # the first unstable point (< T): one compiled call where k == 1 (no symmetry to impose, a
+    # random part's: benchmarks/bench_vector.py, random parts), else after _symmetrise
+    k, u, s = _period_kernel(stable, unstable, base, _PERIOD_TOL, -1 if k is None else k)
     T = TWO_PI / k
-    n = len(stable) // k  # extrema per period
-    stable = _symmetrise(stable, k)
-    unstable = _symmetrise(unstable, k)
-    # One period of steps [u_i, u_{i+1}) -> s_i, starting at the first unstable point (< T).
-    u = np.append(unstable[:n], unstable[0] + T)
-    s_all = np.concatenate([stable, stable + TWO_PI])
-    s = s_all[np.searchsorted(s_all, u[:-1], side="right")]  # the stable point after u_i
+    if k != 1:
+        stable = _symmetrise(stable, k)
+        unstable = _symmetrise(unstable, k)
+        u, s = _one_period(stable, unstable, len(stable) // k, T)
     return TransferFunction(
         stable=stable,
         unstable=unstable,
         period=T,
         potential=potential,
         mode=mode,
-        step_starts=tuple(float(x) for x in u),
-        step_values=tuple(float(x) for x in s),
+        step_starts=tuple(u.tolist()),
+        step_values=tuple(s.tolist()),
         beta=float(beta),
         radius=radius,
     )
+
+
+@njit
+def _one_period(stable, unstable, n, T):
+    """``u = np.append(unstable[:n], unstable[0] + T)`` and ``s``, the stable point after each
+    ``u_i`` of ``stable`` and ``stable + TWO_PI`` (searchsorted's right side on that sorted
+    array: the first greater)."""
+    u = np.empty(n + 1)
+    u[:n] = unstable[:n]
+    u[n] = unstable[0] + T
+    m = stable.shape[0]
+    s = np.empty(n)
+    for i in range(n):
+        j = 0
+        while j < 2 * m and (stable[j] if j < m else stable[j - m] + TWO_PI) <= u[i]:
+            j += 1
+        if j == 2 * m:
+            raise IndexError("the stable point after an unstable point: none within a turn")
+        s[i] = stable[j] if j < m else stable[j - m] + TWO_PI
+    return u, s
 
 
 def check_beta(beta) -> float:

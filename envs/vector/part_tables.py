@@ -11,7 +11,9 @@ from __future__ import annotations
 import numpy as np
 
 from envs.common.angles import TWO_PI
+from envs.common.jit import njit
 from envs.orienting.part_model import PartModel
+from envs.orienting.transfer import ORIENTATION_TOL
 
 __all__ = ["PartTables"]
 
@@ -57,26 +59,85 @@ class PartTables:
 
     def write(self, row: int, model: PartModel) -> None:
         F = model.transfer
-        M, n = len(F.stable_angles), F.n_per_period
+        M, n = len(F.stable), F.n_per_period
         cap = len(self.models)
         if row >= cap or M > self.width or n > self.n_width:
             new_cap = max(cap, row + 1) if row < cap else max(2 * cap, row + 1)
             self._alloc(new_cap, max(self.width, M), max(self.n_width, n))
             self.models += [None] * (new_cap - cap)
         self.models[row] = model
-        # TransferFunction.step_index's full turn: the unstable points closed by the first + 2*pi
-        self.uf[row, : M + 1] = [float(x) for x in F.unstable] + [float(F.unstable[0]) + TWO_PI]
-        self.cs[row] = 1 if F.stable[0] < F.unstable[0] else 0
-        self.Ms[row], self.ns[row] = M, n
-        self.stable[row, :M] = F.stable_angles
-        self.us[row, : n + 1] = F.step_starts
-        self.svs[row, :n] = F.step_values
-        self.periods[row], self.separated[row] = F.period, F.classes_separated
-        self.pot[row] = model.potential_obs
-        self.optimal[row], self.goldberg[row] = model.optimal_pushes, model.goldberg_pushes
+        # one compiled pass over the row (numpy's assignments of lists and tuples were a tenth
+        # of a random part's draw in the vector env's pool: benchmarks/bench_vector.py, random parts)
+        _write_row(
+            row,
+            F.unstable,
+            F.stable,
+            np.array(F.step_starts),
+            np.array(F.step_values),
+            F.period,
+            model.potential_obs,
+            model.optimal_pushes,
+            model.goldberg_pushes,
+            self.uf,
+            self.Ms,
+            self.cs,
+            self.stable,
+            self.us,
+            self.ns,
+            self.svs,
+            self.periods,
+            self.separated,
+            self.pot,
+            self.optimal,
+            self.goldberg,
+        )
 
-    def free_rows(self, used: np.ndarray, k: int) -> list[int]:
-        """``k`` rows that ``used`` (row indices still referred to) does not name."""
-        taken = np.zeros(len(self.models) + k, dtype=bool)
-        taken[used] = True
-        return [int(r) for r in np.flatnonzero(~taken)[:k]]
+    def free_rows(self, k: int, used: np.ndarray, more: np.ndarray) -> np.ndarray:
+        """The ``k`` lowest rows (int64) that neither ``used`` nor ``more`` (row indices still
+        referred to) names."""
+        return _free_rows(len(self.models), k, used, more)
+
+
+@njit
+def _write_row(
+    row, unstable, stable, starts, values, period, pot, optimal, goldberg,
+    t_uf, t_Ms, t_cs, t_stable, t_us, t_ns, t_svs, t_periods, t_separated, t_pot, t_optimal, t_goldberg,
+):  # fmt: skip
+    # TransferFunction.step_index's full turn: the unstable points closed by the first + 2*pi
+    M, n = stable.shape[0], values.shape[0]
+    for i in range(M):
+        t_uf[row, i] = unstable[i]
+        t_stable[row, i] = stable[i]
+    t_uf[row, M] = unstable[0] + TWO_PI
+    t_cs[row] = 1 if stable[0] < unstable[0] else 0
+    t_Ms[row], t_ns[row] = M, n
+    for i in range(n + 1):
+        t_us[row, i] = starts[i]
+    for i in range(n):
+        t_svs[row, i] = values[i]
+    # TransferFunction.classes_separated's floats: the least gap between consecutive step values,
+    # the last to the first + period, above 2 * ORIENTATION_TOL
+    gap = np.inf
+    for i in range(n):
+        gap = min(gap, (values[i + 1] if i + 1 < n else values[0] + period) - values[i])
+    t_periods[row], t_separated[row] = period, n < 2 or gap > 2 * ORIENTATION_TOL
+    t_pot[row, :] = pot
+    t_optimal[row], t_goldberg[row] = optimal, goldberg
+
+
+@njit
+def _free_rows(n_rows, k, used, more):
+    taken = np.zeros(n_rows + k, np.bool_)
+    for r in used:
+        taken[r] = True
+    for r in more:
+        taken[r] = True
+    out = np.empty(k, np.int64)
+    j = 0
+    for r in range(n_rows + k):
+        if j == k:
+            break
+        if not taken[r]:
+            out[j] = r
+            j += 1
+    return out

@@ -16,7 +16,8 @@ the chunks are shared with ``num_threads - 1`` worker threads that wait by spinn
 ## Random parts: a pool
 
 Building a random part's model (radius function, push function, Goldberg's plan, in discrete
-mode the grid optimum) costs about 1 ms, far more than a push. So ``part="random"`` keeps a
+mode the grid optimum) costs about 0.1 ms for square pushes with continuous actions and near
+1 ms for squeezes or with the grid optimum, far more than a push. So ``part="random"`` keeps a
 *pool* of ``part_pool_size`` models drawn from ``np_random`` as the single env draws them
 (``envs.orienting.part_model.draw_part_model``: discrete parts redrawn until solvable); each reset
 picks a pool entry uniformly, and for every ``part_reuse`` episode starts (on average) the
@@ -86,6 +87,7 @@ from envs.vector.push_orient_kernels import (
     next_step,
     run_steps,
     serve_steps,
+    start_rows,
     step_alone,
     useful_pushes,
 )
@@ -194,11 +196,11 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         episodes (all but ``released``) use."""
         keep = np.ones(self.num_envs, dtype=bool)
         keep[released] = False
-        rows = self._tables.free_rows(np.concatenate([self._pool, self._rows[keep]]), len(models))
-        for r, m in zip(rows, models):
+        rows = self._tables.free_rows(len(models), self._pool, self._rows[keep])
+        for r, m in zip(rows.tolist(), models):
             self._tables.write(r, m)
         self._fit_width()
-        return np.asarray(rows, dtype=np.int64)
+        return rows
 
     def _fit_width(self) -> None:
         """Widen the belief rows to the tables' (a part with more stable points arrived)."""
@@ -218,7 +220,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         while self._credit >= 1.0:
             self._credit -= 1.0
             slot = self._next_refresh
-            row = self._tables.free_rows(np.concatenate([self._pool, self._rows]), 1)[0]
+            row = int(self._tables.free_rows(1, self._pool, self._rows)[0])
             self._tables.write(row, self._draw())
             self._fit_width()
             self._pool[slot] = row
@@ -274,7 +276,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
     def _draw_starts(self, idx: np.ndarray, options: dict[str, list]) -> None:
         """The part (row) and orientation of envs ``idx``'s next episode, from the options or
         ``np_random``, and their observations' potential half."""
-        k = len(idx)
+        k, pooled = len(idx), False
         if "part" in options or "com" in options:
             parts = [options["part"][i] for i in idx] if "part" in options else [self._part_spec] * k
             coms = [options["com"][i] for i in idx] if "com" in options else [None] * k
@@ -284,7 +286,12 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         elif self._random:
             if self._pool_stale:
                 self._refill_pool(idx)
-            self._rows[idx] = self._pool[self.np_random.integers(0, len(self._pool), size=k)]
+            picks = self.np_random.integers(0, len(self._pool), size=k)
+            # the potential half too (else below): the refresh writes only rows no env uses
+            pooled, idx64 = True, np.asarray(idx, dtype=np.int64)
+            start_rows(
+                idx64, picks, self._pool, self._rows, self._blank, self._tables.pot, self._obs_type != "candidates"
+            )
             self._refresh_pool(k)  # after the rows are taken: their models are not replaced
         else:
             self._rows[idx] = 0
@@ -298,7 +305,8 @@ class PushOrientVectorEnv(ArrayVectorEnv):
             self._cursor[0] = c + k
         parts_given = "part" in options or "com" in options
         if self._obs_type != "candidates" and (self._random or self._blank_stale or parts_given):
-            self._blank[idx, self._ref.n_bins :] = self._tables.pot[self._rows[idx]]
+            if not pooled:  # else start_rows wrote them
+                self._blank[idx, self._ref.n_bins :] = self._tables.pot[self._rows[idx]]
             # stale while some env's row may still hold an option's part
             self._blank_stale = parts_given or (self._blank_stale and len(idx) < self.num_envs)
 
@@ -326,7 +334,7 @@ class PushOrientVectorEnv(ArrayVectorEnv):
         t, n = self._tables, self.num_envs
         if self._random or self._blank_stale:  # parts from the pool, template rows: drawn here
             actions = self._check_actions(actions)
-            again = np.flatnonzero(self._autoreset)
+            again = self._autoreset.nonzero()[0]  # np.flatnonzero's, without its wrappers (1-D)
             if again.size:
                 self._draw_starts(again, {})
         else:  # the fixed part's orientations, from the buffer (the kernel checks the actions first)

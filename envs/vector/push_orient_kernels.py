@@ -38,6 +38,7 @@ __all__ = [
     "step_alone",
     "candidate_rows",
     "useful_pushes",
+    "start_rows",
 ]
 
 
@@ -744,3 +745,19 @@ def useful_pushes(rows, alpha_prev, full, bel, uf, Ms, cs, stable, n_angles, out
             any_useful = any_useful or changed
         if not any_useful:
             out[e, :] = True
+
+
+@njit
+def start_rows(idx, picks, pool, rows, blank, pot, with_blank):
+    """Envs ``idx`` start on pool entries ``picks``: ``rows[idx] = pool[picks]`` and, with
+    ``with_blank``, their observations' potential half ``blank[idx, n_bins:] = pot[rows[idx]]``
+    (a random part's episode starts in the vector env's step, ``benchmarks/bench_vector.py``,
+    random parts: numpy's fancy indexing cost 2% more of the step)."""
+    n_bins = pot.shape[1]
+    for i in range(idx.shape[0]):
+        e = idx[i]
+        r = pool[picks[i]]
+        rows[e] = r
+        if with_blank:
+            for b in range(n_bins):
+                blank[e, n_bins + b] = pot[r, b]
