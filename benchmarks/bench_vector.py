@@ -5,8 +5,8 @@ Prints, in one run (``python -m benchmarks.bench_vector``):
 1. steps/s of each native vector env (``gym.make_vec(..., vectorization_mode=
    "vector_entry_point")``: PushOrient-v0 with a fixed part and with random parts,
    NHUnicycle-v0 on the maze) at 1, 64 and 1024 envs beside ``CartPoleVectorEnv`` at the same
-   size, and the ratio (targets at 1024 envs: PushOrient fixed >= 1.0x, random >= 0.1x,
-   NHUnicycle maze >= 0.1x); at 1024 envs both run on the machine's cores (``num_threads``'
+   size, and the ratio (targets at 1024 envs: PushOrient fixed >= 1.0x, random >= 0.3x,
+   NHUnicycle maze >= 0.2x); at 1024 envs both run on the machine's cores (``num_threads``'
    default), so each env also gets a row with ``num_threads=1`` and, where it differs, one
    with the cores;
 2. the same with ``vectorization_mode="sync"`` (Python loops over single envs) beside
@@ -38,8 +38,8 @@ SIZES = (1, 64, 1024)
 #: (label, env id, kwargs, target ratio at 1024 envs)
 ENVS = [
     ("PushOrient fixed (pentagon)", "PushOrient-v0", {}, 1.0),
-    ("PushOrient random parts", "PushOrient-v0", {"part": "random"}, 0.1),
-    ("NHUnicycle maze", "NHUnicycle-v0", {"world": "maze"}, 0.1),
+    ("PushOrient random parts", "PushOrient-v0", {"part": "random"}, 0.3),
+    ("NHUnicycle maze", "NHUnicycle-v0", {"world": "maze"}, 0.2),
 ]
 
 

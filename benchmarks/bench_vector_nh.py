@@ -11,8 +11,8 @@ random actions drawn beforehand, at 1, 64 and 1024 envs, for:
 
 Rounds alternate between the envs so that a load change on a shared machine affects all;
 the best round is reported, and at 1024 envs also steps per CPU-second (all threads), which
-load inflates far less than wall time, with the load average. The issue's goal: NHUnicycle (maze, 32 rays) at 1024 envs
->= 0.1x ``CartPoleVectorEnv``.
+load inflates far less than wall time, with the load average. The goal: NHUnicycle (maze, 32 rays) at 1024 envs
+>= 0.2x ``CartPoleVectorEnv``.
 
 Run: ``python -m benchmarks.bench_vector_nh [--steps N] [--rounds R] [--world maze]``.
 """
@@ -27,7 +27,7 @@ import gymnasium as gym
 
 import envs  # noqa: F401  (registers NHUnicycle-v0)
 
-GOAL_RATIO = 0.1
+GOAL_RATIO = 0.2
 SIZES = (1, 64, 1024)
 
 
