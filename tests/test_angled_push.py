@@ -75,6 +75,10 @@ def test_closed_form_matches_the_flow_of_the_force_moment(seed, beta):
     except ValueError as exc:
         assert "beta" in str(exc)
         return
+    # the brute-force flow steps 5e-4 rad: a basin narrower than a few steps (a stable point
+    # this close to an unstable one) it may step over, into the next basin
+    points = np.sort(np.concatenate([F.stable, F.unstable]))
+    assume(np.diff(np.append(points, points[0] + TWO_PI)).min() > 4 * 5e-4)
     phi0 = np.random.default_rng(seed + 1).uniform(0, TWO_PI, 60)
     keep = np.array([min(circ(p, u) for u in F.unstable) > 0.02 for p in phi0])
     rest = _flow(hull, beta, phi0[keep])
