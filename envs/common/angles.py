@@ -7,8 +7,8 @@ Two ranges are in use, each where the lecture's model asks for it:
 - ``(-pi, pi]`` for headings and heading errors of the unicycle (a signed turn).
 
 Each comes as a numpy function that takes scalars or arrays, and as a plain-float twin for
-the environments' step paths, where numpy's call overhead dominates a scalar; the heading
-wrap also as a compiled twin for the kernels (``wrap_pi_kernel``).
+the environments' step paths, where numpy's call overhead dominates a scalar; and as compiled
+twins for the kernels (``wrap_pi_kernel``, ``wrap_2pi_kernel``, ``mod_2pi_kernel``).
 """
 
 from __future__ import annotations
@@ -19,7 +19,17 @@ import numpy as np
 
 from envs.common.jit import njit
 
-__all__ = ["TWO_PI", "wrap_2pi", "wrap_pi", "wrap_2pi_float", "wrap_pi_float", "wrap_pi_kernel", "angle_diff"]
+__all__ = [
+    "TWO_PI",
+    "wrap_2pi",
+    "wrap_pi",
+    "wrap_2pi_float",
+    "wrap_pi_float",
+    "wrap_pi_kernel",
+    "wrap_2pi_kernel",
+    "mod_2pi_kernel",
+    "angle_diff",
+]
 
 TWO_PI = 2.0 * math.pi
 
@@ -59,6 +69,28 @@ def wrap_pi_kernel(a):
     x = math.pi - a
     w = math.pi - (x if 0.0 <= x < TWO_PI else np.fmod(x, TWO_PI))
     return w - TWO_PI if w > math.pi else (w + TWO_PI if w <= -math.pi else w)
+
+
+@njit
+def mod_2pi_kernel(x):
+    """``x % TWO_PI`` as Python computes it, and ``np.mod(x, TWO_PI)``'s float (fmod, then the
+    divisor's sign; ``-0.0`` comes out as ``0.0``), compiled for the kernels, without the libm
+    call on the three ranges a push produces."""
+    if 0.0 <= x < TWO_PI:
+        return x + 0.0
+    if TWO_PI <= x < 2.0 * TWO_PI:
+        return x - TWO_PI  # exact (Sterbenz), as fmod is
+    if -TWO_PI < x < 0.0:
+        return x + TWO_PI  # fmod(x) = x, then Python adds the divisor
+    return x % TWO_PI
+
+
+@njit
+def wrap_2pi_kernel(x):
+    """``wrap_2pi_float`` to the bit, compiled: ``mod_2pi_kernel``, exactly 2*pi (from a tiny
+    negative) to 0."""
+    m = mod_2pi_kernel(x)
+    return 0.0 if m >= TWO_PI else m
 
 
 def angle_diff(a, b):

@@ -405,8 +405,8 @@ def _edge_distance2(x, y, ax, ay, ex, ey):
 @njit
 def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets, entries, lbs, out=None, hits=None):
     """:func:`lidar_kernel`'s ranges, to the bit, from the cell tables of :func:`lidar_cell_tables`;
-    written into ``out`` (K,), with the scratch ``hits`` (4, 8), where given (the vector env's step
-    passes its block's: with the other per-env allocations they were ~7 % of its kernel at 1024 envs).
+    written into ``out`` (K,), with the scratch ``hits`` (4, 8), where given. Each ray is
+    :func:`_cell_ray`'s, on the tables seen as the one world of a stack.
 
     Each ray tests only its cell and sector's edges, nearest first, with ``lidar_kernel``'s
     arithmetic. Its answer is the smallest hit, except among hits within a rounding margin
@@ -427,12 +427,15 @@ def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets
     S = int(cpar[3])
     base = (int(fy) * nx + int(fx)) * S
     base_end = base + S
-    ax, ay, ex, ey = seg[0], seg[1], seg[2], seg[3]
+    # the tables as one world's of the stacked ones _cell_ray reads (the vector env's layout)
+    seg1 = np.ascontiguousarray(seg).reshape((1,) + seg.shape)
+    offsets1 = np.ascontiguousarray(offsets).reshape((1, offsets.shape[0]))
+    entries1 = np.ascontiguousarray(entries).reshape((1, entries.shape[0]))
+    lbs1 = np.ascontiguousarray(lbs).reshape((1, lbs.shape[0]))
     cphi, sphi = rays[0], rays[1]
     K = cphi.shape[0]
-    n_walls_u = np.uint64(starts[1])
+    n_walls = starts[1]
     eps = 1e-9 * (1.0 + max_range)
-    ht, hj, gj, gd = hits[0], hits[1], hits[2], hits[3]
     c, s = math.cos(th), math.sin(th)
     # ray k's sector: floor(th / w + k S / K) mod S, with one modulo a pose (the sectors'
     # slack covers the rounding)
@@ -446,67 +449,11 @@ def lidar_cells_kernel(x, y, th, seg, rays, max_range, starts, ok, cpar, offsets
         q = base + int(frac + k * sk)
         if q >= base_end:
             q -= S
-        best, nh = max_range, 0
-        # unsigned indices: the tables are read without a negative-index test at every access
-        # (4-9% faster on the maze, A/B in one process; the same ranges)
-        for i in range(np.uint64(offsets[q]), np.uint64(offsets[q + 1])):
-            if lbs[i] > best + 2.0 * eps:
-                break
-            j = np.uint64(entries[i])
-            wx, wy = ax[j] - x, ay[j] - y
-            tj = wx * ey[j] - wy * ex[j]
-            if j >= n_walls_u and tj >= 0.0:
-                continue
-            denom = rx * ey[j] - ry * ex[j]
-            num = wx * ry - wy * rx
-            if denom > 0.0:
-                if tj < 0.0 or num < 0.0 or num > denom:
-                    continue
-            elif denom < 0.0:
-                if tj > 0.0 or num > 0.0 or num < denom:
-                    continue
-            else:
-                continue
-            t = tj / denom
-            if t <= best + 2.0 * eps:
-                if nh == ht.shape[0]:
-                    out[:] = lidar_kernel(x, y, th, seg, rays, max_range, starts)
-                    return out
-                ht[nh], hj[nh] = t, j
-                nh += 1
-                best = min(best, t)
-        if nh == 0:
-            out[k] = max_range
-            continue
-        if max_range - best <= 2.0 * eps:
+        r = _cell_ray(x, y, rx, ry, q, 0, seg1, max_range, n_walls, offsets1, entries1, lbs1, eps, hits)
+        if r < 0.0:
             out[:] = lidar_kernel(x, y, th, seg, rays, max_range, starts)
             return out
-        if nh == 1:  # the usual case: one hit, nothing to replay
-            out[k] = best
-            continue
-        m = 0  # the hits within eps of the smallest, in lidar_kernel's order
-        for i in range(nh):
-            if ht[i] <= best + eps:
-                j = int(hj[i])
-                d = _edge_distance2(x, y, ax[j], ay[j], ex[j], ey[j])
-                p = m
-                while p > 0 and (gd[p - 1] > d or (gd[p - 1] == d and gj[p - 1] > j)):
-                    gj[p], gd[p] = gj[p - 1], gd[p - 1]
-                    p -= 1
-                gj[p], gd[p] = j, d
-                m += 1
-            elif ht[i] <= best + 2.0 * eps:
-                out[:] = lidar_kernel(x, y, th, seg, rays, max_range, starts)
-                return out
-        best = max_range
-        for i in range(m):
-            j = int(gj[i])
-            wx, wy = ax[j] - x, ay[j] - y
-            tj = wx * ey[j] - wy * ex[j]
-            denom = rx * ey[j] - ry * ex[j]
-            if i == 0 or (tj < best * denom if denom > 0.0 else tj > best * denom):
-                best = tj / denom
-        out[k] = best
+        out[k] = r
     return out
 
 

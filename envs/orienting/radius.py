@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from envs.common.angles import TWO_PI, wrap_2pi
+from envs.common.angles import TWO_PI, wrap_2pi, wrap_2pi_kernel
 from envs.common.geometry import convex_hull_cycle
 from envs.common.jit import njit
 from envs.orienting.parts import validate_part
@@ -122,27 +122,11 @@ def _extremum_masks(b, w, rel):
 
 
 @njit
-def _mod_2pi(a):
-    # np.mod(a, TWO_PI)'s float (numpy's divmod: fmod, then the divisor's sign)
-    m = np.fmod(a, TWO_PI)
-    if m == 0.0:
-        return 0.0
-    return m + TWO_PI if m < 0.0 else m
-
-
-@njit
-def _wrap_2pi(a):
-    # envs.common.angles.wrap_2pi's float: np.mod, exactly 2*pi (tiny negatives) to 0
-    m = _mod_2pi(a)
-    return 0.0 if m >= TWO_PI else m
-
-
-@njit
 def _wrapped_sorted(a):
     """``np.sort(wrap_2pi(a))`` of a float array."""
     out = np.empty(a.shape[0])
     for i in range(a.shape[0]):
-        out[i] = _wrap_2pi(a[i])
+        out[i] = wrap_2pi_kernel(a[i])
     return np.sort(out)
 
 
@@ -193,7 +177,7 @@ def _pieces(angle, nxt):
     n = angle.shape[0]
     normal = np.empty(n)
     for i in range(n):
-        normal[i] = _wrap_2pi(angle[i] - np.pi / 2)
+        normal[i] = wrap_2pi_kernel(angle[i] - np.pi / 2)
     order = np.argsort(normal)
     weights = np.empty((n, 2))
     for i in range(n):

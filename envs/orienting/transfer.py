@@ -35,7 +35,7 @@ from functools import cached_property
 
 import numpy as np
 
-from envs.common.angles import TWO_PI, wrap_2pi, wrap_2pi_float
+from envs.common.angles import TWO_PI, mod_2pi_kernel, wrap_2pi, wrap_2pi_float
 from envs.common.jit import njit
 from envs.orienting.radius import PiecewiseSinusoid, diameter_function, radius_function
 
@@ -290,7 +290,7 @@ def _largest_symmetry(stable, unstable, base, tol):
         # cheap rejection first: the first stable point's image must be a stable point
         gap = np.inf
         for x in stable:
-            gap = min(gap, abs(_mod_2pi(x - stable[0] - T + np.pi) - np.pi))
+            gap = min(gap, abs(mod_2pi_kernel(x - stable[0] - T + np.pi) - np.pi))
         if gap > tol:
             continue
         if _rotation_deviation(stable, T) <= tol and _rotation_deviation(unstable, T) <= tol:
@@ -306,18 +306,9 @@ def _rotation_deviation(pts, T):
     for i in range(pts.shape[0]):
         near = np.inf
         for j in range(pts.shape[0]):
-            near = min(near, abs(_mod_2pi(pts[i] + T - pts[j] + np.pi) - np.pi))
+            near = min(near, abs(mod_2pi_kernel(pts[i] + T - pts[j] + np.pi) - np.pi))
         out = max(out, near)
     return out
-
-
-@njit
-def _mod_2pi(a):
-    # np.mod(a, TWO_PI) and Python's a % TWO_PI (fmod, then the divisor's sign; 0.0 for 0)
-    m = np.fmod(a, TWO_PI)
-    if m == 0.0:
-        return 0.0
-    return m + TWO_PI if m < 0.0 else m
 
 
 def _symmetrise(pts: np.ndarray, k: int) -> np.ndarray:

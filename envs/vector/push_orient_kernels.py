@@ -23,7 +23,7 @@ import math
 
 import numpy as np
 
-from envs.common.angles import TWO_PI
+from envs.common.angles import TWO_PI, mod_2pi_kernel
 from envs.common.jit import HAVE_NUMBA, njit
 from envs.orienting.transfer import ORIENTATION_TOL
 from envs.vector.spin import await_step, claim, done, publish, wait
@@ -88,19 +88,6 @@ def _bisect_right(a, r, n, x):
 
 
 @njit
-def _mod_2pi(x):
-    """``x % TWO_PI`` as Python computes it (fmod, then the divisor's sign), without the
-    libm call on the three ranges a push produces; ``-0.0`` comes out as ``0.0`` as there."""
-    if 0.0 <= x < TWO_PI:
-        return x + 0.0
-    if TWO_PI <= x < 2.0 * TWO_PI:
-        return x - TWO_PI  # exact (Sterbenz), as fmod is
-    if -TWO_PI < x < 0.0:
-        return x + TWO_PI  # fmod(x) = x, then Python adds the divisor
-    return x % TWO_PI
-
-
-@njit
 def _bin(o, scale, n_bins):
     """``int(o * scale) % n_bins`` for ``0 <= o <= 2*pi`` (the product is at most ``n_bins``
     after rounding), without the integer division."""
@@ -112,7 +99,7 @@ def _bin(o, scale, n_bins):
 def _full_turn_index(uf, m, M, c, phi):
     """``TransferFunction.step_index`` of table row ``uf[m]`` (``M + 1`` used), ``c``."""
     u0 = uf[m, 0]
-    p = _mod_2pi(phi - u0) + u0
+    p = mod_2pi_kernel(phi - u0) + u0
     i = _bisect_right(uf, m, M + 1, p) - 1
     i = 0 if i < 0 else (M - 1 if i >= M else i)
     i += c  # (i + c) % M without an integer division (0 <= i < M, c in {0, 1})
@@ -210,7 +197,7 @@ def step_kernel(
        for the whole circle) and the per-part and per-push infos.
 
     One function for all sections, each env's rows read in place (no per-env helper over
-    views of whole rows; only scalar helpers, ``_bisect_right``, ``_mod_2pi``, ``_true_bytes``, and
+    views of whole rows; only scalar helpers, ``_bisect_right``, ``mod_2pi_kernel``, ``_true_bytes``, and
     the rarely taken ``_oriented`` and ``_insertion_sort``): written as separate kernels with such helpers,
     the same work cost twice as much. Env ``e`` writes only its own rows: blocks of envs may
     run on threads."""
@@ -251,7 +238,7 @@ def step_kernel(
             p = phi - q * T
             k = _bisect_right(us, m, n + 1, p) - 1
             k = 0 if k < 0 else (n - 1 if k >= n else k)
-            out = _mod_2pi(al + math.pi - (svs[m, np.uint64(k)] + q * T))
+            out = mod_2pi_kernel(al + math.pi - (svs[m, np.uint64(k)] + q * T))
             theta[e] = 0.0 if out >= TWO_PI else out
             # Belief.push: the whole circle goes to every stable point; else next_indices
             if full[e]:
@@ -269,7 +256,8 @@ def step_kernel(
                     while b:
                         j = 8 * k + (np.int64(trailing_zeros(b)) >> 3)
                         b &= b - _ONE
-                        i = _bisect_right(uf, m, M + 1, _mod_2pi((shift - uf0) + stable[m, np.uint64(j)]) + uf0) - 1
+                        x = mod_2pi_kernel((shift - uf0) + stable[m, np.uint64(j)]) + uf0
+                        i = _bisect_right(uf, m, M + 1, x) - 1
                         i = (0 if i < 0 else (M - 1 if i >= M else i)) + c
                         i = i - M if i >= M else i  # (i + c) % M: integer divisions were a third of this
                         new[np.uint64(i >> 3)] |= _ONE << np.uint64(8 * (i & 7))
@@ -324,7 +312,7 @@ def step_kernel(
                     while b:
                         t = 63 - np.int64(leading_zeros(b))
                         b ^= _ONE << np.uint64(t)
-                        o = _mod_2pi(a - stable[m, np.uint64(8 * k + (t >> 3))])
+                        o = mod_2pi_kernel(a - stable[m, np.uint64(8 * k + (t >> 3))])
                         if n_bins:
                             obs[e, np.uint64(_bin(o, scale, n_bins))] = 1.0
                         if infos:
@@ -733,7 +721,7 @@ def useful_pushes(rows, alpha_prev, full, bel, uf, Ms, cs, stable, n_angles, out
                 new[j] = False
             for j in range(M):
                 if bel[e, j]:
-                    i = _bisect_right(uf, m, M + 1, _mod_2pi((shift - uf0) + stable[m, j]) + uf0) - 1
+                    i = _bisect_right(uf, m, M + 1, mod_2pi_kernel((shift - uf0) + stable[m, j]) + uf0) - 1
                     i = (0 if i < 0 else (M - 1 if i >= M else i)) + c
                     new[i - M if i >= M else i] = True
             changed = False
