@@ -95,7 +95,8 @@ def _piece_tables_kernel(v, counts, kb):
         x1 = y1 = -np.inf
         for j in range(kb):
             i = first + min(j, k - 1)  # the last row repeated
-            nx_, ny_ = v[first + (i - first + 1) % k, 1] - v[i, 1], -(v[first + (i - first + 1) % k, 0] - v[i, 0])
+            nxt = first + (i - first + 1) % k
+            nx_, ny_ = v[nxt, 1] - v[i, 1], -(v[nxt, 0] - v[i, 0])
             length = math.sqrt(nx_ * nx_ + ny_ * ny_)
             if length > 0.0:
                 bn[p, j, 0], bn[p, j, 1] = nx_ / length, ny_ / length

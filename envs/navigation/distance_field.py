@@ -554,20 +554,15 @@ def _corner_minimum(rows, slot, node, w, out, out_rows, ny, nx):
     sums taken in order k = 0..3 in registers (the floats of a running minimum over passes:
     ``inf + row`` is inf, so a blocked corner, read through a free corner's row, never wins);
     five passes over the field cost twice as long (``benchmarks.bench_vector``'s resets)."""
+    slots = np.empty((node.shape[0], 4), np.int64)
+    _corner_slots(node, w, slot, slots)
     for m in range(node.shape[0]):
         o = out[out_rows[m]]
-        free = -1
-        for k in range(4):  # the goal's cell has four corners
-            if w[m, k] < np.inf:
-                free = k
-        if free < 0:
+        if slots[m, 0] < 0:  # every corner blocked
             o[:ny, :nx] = np.inf
             continue
         w0, w1, w2, w3 = w[m, 0], w[m, 1], w[m, 2], w[m, 3]
-        r0 = rows[slot[node[m, 0 if w0 < np.inf else free]]]
-        r1 = rows[slot[node[m, 1 if w1 < np.inf else free]]]
-        r2 = rows[slot[node[m, 2 if w2 < np.inf else free]]]
-        r3 = rows[slot[node[m, 3 if w3 < np.inf else free]]]
+        r0, r1, r2, r3 = rows[slots[m, 0]], rows[slots[m, 1]], rows[slots[m, 2]], rows[slots[m, 3]]
         for iy in range(ny):
             for ix in range(nx):
                 n = iy * nx + ix
