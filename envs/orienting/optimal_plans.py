@@ -28,7 +28,7 @@ from envs.common.checks import check_int
 from envs.common.jit import njit
 from envs.orienting.belief import Belief
 from envs.orienting.costs import MAX_PUSHES
-from envs.orienting.transfer import WIDTH_MARGIN, TransferFunction
+from envs.orienting.transfer import WIDTH_MARGIN, TransferFunction, lifted_steps, window_ends
 
 __all__ = ["goldberg_widths", "shortest_grid_plan"]
 
@@ -42,9 +42,8 @@ def goldberg_widths(F: TransferFunction) -> np.ndarray:
     ``Theta_1`` is the widest step; ``Theta_{i+1}`` the widest interval whose image is narrower
     than ``Theta_i``; the sequence ends once an interval of a whole period qualifies.
     """
-    # compiled over the steps' arrays, the floats of TransferFunction.windows over its lists
-    # (a fifth of a random part's model in the vector env's pool: benchmarks/bench_vector.py,
-    # random parts)
+    # compiled over the steps' arrays, TransferFunction.windows' search (a fifth of a random
+    # part's model in the vector env's pool: benchmarks/bench_vector.py, random parts)
     widths, status = _goldberg_kernel(np.array(F.step_starts), np.array(F.step_values), F.period, WIDTH_MARGIN)
     if status == 1:
         raise RuntimeError("Goldberg's iteration made no progress (degenerate push function)")
@@ -57,8 +56,8 @@ def goldberg_widths(F: TransferFunction) -> np.ndarray:
 def _goldberg_kernel(u, s, T, margin):
     """``goldberg_widths``' widths and 0, or 1 (no progress) or 2 (no end) after the widths so
     far. ``u``, ``s``: the step starts (``n + 1``) and values (``n``) of one period ``T``; the
-    windows of a width ``tau`` are ``TransferFunction.windows``' (its lists lifted over three
-    periods, ``bisect_left``'s search)."""
+    windows of a width ``tau`` are ``TransferFunction.windows``' (``lifted_steps``,
+    ``window_ends``)."""
     n = s.shape[0]
     out = np.empty(4 * n + 3)
     w = u[1] - u[0]
@@ -67,27 +66,13 @@ def _goldberg_kernel(u, s, T, margin):
     out[0] = w
     if n == 1:  # one stable orientation per period: a single push orients the part
         return out[:1], 0
-    U = np.empty(3 * n + 1)
-    S = np.empty(3 * n)
-    for i in range(3):
-        for x in range(n):
-            U[i * n + x] = u[x] + i * T
-            S[i * n + x] = s[x] + i * T
-    U[3 * n] = u[0] + 3 * T
+    U, S = lifted_steps(u, s, T)
     count = 1
     while True:
-        bound = out[count - 1] - margin
+        ends = window_ends(S, n, out[count - 1] - margin)
         whole = False
         for k in range(n):
-            key = S[k] + bound
-            lo, hi = 0, 3 * n  # bisect.bisect_left(S, key), less one
-            while lo < hi:
-                mid = (lo + hi) // 2
-                if S[mid] < key:
-                    lo = mid + 1
-                else:
-                    hi = mid
-            j = lo - 1
+            j = ends[k]
             width = U[j + 1] - U[k]
             w = width if k == 0 else max(w, width)
             whole = whole or j - k >= n - 1

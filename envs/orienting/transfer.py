@@ -116,11 +116,10 @@ class TransferFunction:
 
     @cached_property
     def _lifted3(self):
-        """Steps lifted over three periods, for Goldberg's window search."""
-        T, u = self.period, self.step_starts
-        starts = [x + i * T for i in range(3) for x in u[:-1]] + [u[0] + 3 * T]
-        values = [s + i * T for i in range(3) for s in self.step_values]
-        return starts, values
+        """Steps lifted over three periods, for Goldberg's window search (``lifted_steps``), and
+        the starts as a list."""
+        U, S = lifted_steps(np.asarray(self.step_starts), np.asarray(self.step_values), self.period)
+        return U, S, U.tolist()
 
     @cached_property
     def classes_separated(self) -> bool:
@@ -228,16 +227,11 @@ class TransferFunction:
         narrower than ``tau`` (``j`` the last index with ``s_j - s_k < tau - WIDTH_MARGIN``), on
         the lifted line.
 
-        Plain Python over lists: a part has a handful of stable points, and bisect on lists is
-        several times faster than numpy calls at that size (``benchmarks/bench_push_orient.py``
-        times ``plan``)."""
-        U, S = self._lifted3
-        bound = tau - WIDTH_MARGIN
-        out = []
-        for k in range(len(self.step_values)):
-            j = bisect.bisect_left(S, S[k] + bound) - 1
-            out.append((k, j, U[k], U[j + 1]))
-        return out
+        The search is ``window_ends``', which Goldberg's widths (``envs.orienting.optimal_plans``)
+        run too."""
+        _, S, U = self._lifted3
+        ends = window_ends(S, len(self.step_values), tau - WIDTH_MARGIN).tolist()
+        return [(k, j, U[k], U[j + 1]) for k, j in enumerate(ends)]
 
     @property
     def steps(self) -> np.ndarray:
@@ -391,6 +385,42 @@ def _one_period(stable, unstable, n, T):
             raise IndexError("the stable point after an unstable point: none within a turn")
         s[i] = stable[j] if j < m else stable[j - m] + TWO_PI
     return u, s
+
+
+@njit
+def lifted_steps(u, s, T):
+    """``(U, S)``: one period's step starts ``u`` (``n + 1``) and values ``s`` (``n``) lifted over three
+    periods, ``U[i n + x] = u[x] + i T`` (and ``U[3 n] = u[0] + 3 T``), ``S[i n + x] = s[x] + i T``:
+    the line Goldberg's windows are read on."""
+    n = s.shape[0]
+    U = np.empty(3 * n + 1)
+    S = np.empty(3 * n)
+    for i in range(3):
+        for x in range(n):
+            U[i * n + x] = u[x] + i * T
+            S[i * n + x] = s[x] + i * T
+    U[3 * n] = u[0] + 3 * T
+    return U, S
+
+
+@njit
+def window_ends(S, n, bound):
+    """For each step ``k < n`` of the lifted values ``S``: the last index ``j`` with ``S[j] < S[k] +
+    bound`` (``bisect.bisect_left(S, S[k] + bound) - 1``), the end of its window (see
+    ``TransferFunction.windows``). Compiled: Goldberg's widths run it once a width for every
+    random part the vector env's pool draws (``benchmarks/bench_vector.py``, random parts)."""
+    out = np.empty(n, np.int64)
+    for k in range(n):
+        key = S[k] + bound
+        lo, hi = 0, S.shape[0]
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if S[mid] < key:
+                lo = mid + 1
+            else:
+                hi = mid
+        out[k] = lo - 1
+    return out
 
 
 def check_beta(beta) -> float:
