@@ -13,7 +13,6 @@ import numpy as np
 from envs.common.angles import TWO_PI
 from envs.common.jit import njit
 from envs.orienting.part_model import PartModel
-from envs.orienting.transfer import ORIENTATION_TOL
 
 __all__ = ["PartTables"]
 
@@ -75,6 +74,7 @@ class PartTables:
             np.array(F.step_starts),
             np.array(F.step_values),
             F.period,
+            F.classes_separated,
             model.potential_obs,
             model.optimal_pushes,
             model.goldberg_pushes,
@@ -100,7 +100,7 @@ class PartTables:
 
 @njit
 def _write_row(
-    row, unstable, stable, starts, values, period, pot, optimal, goldberg,
+    row, unstable, stable, starts, values, period, separated, pot, optimal, goldberg,
     t_uf, t_Ms, t_cs, t_stable, t_us, t_ns, t_svs, t_periods, t_separated, t_pot, t_optimal, t_goldberg,
 ):  # fmt: skip
     # TransferFunction.step_index's full turn: the unstable points closed by the first + 2*pi
@@ -115,12 +115,7 @@ def _write_row(
         t_us[row, i] = starts[i]
     for i in range(n):
         t_svs[row, i] = values[i]
-    # TransferFunction.classes_separated's floats: the least gap between consecutive step values,
-    # the last to the first + period, above 2 * ORIENTATION_TOL
-    gap = np.inf
-    for i in range(n):
-        gap = min(gap, (values[i + 1] if i + 1 < n else values[0] + period) - values[i])
-    t_periods[row], t_separated[row] = period, n < 2 or gap > 2 * ORIENTATION_TOL
+    t_periods[row], t_separated[row] = period, separated
     t_pot[row, :] = pot
     t_optimal[row], t_goldberg[row] = optimal, goldberg
 
