@@ -222,7 +222,8 @@ def test_capped_grids_are_exact_up_to_their_cap():
             np.testing.assert_array_equal(g.values[low], exact.values[low])
             assert (g.values[~low] > cap).all()
             for t in (0.0, 0.25, cap):
-                np.testing.assert_array_equal(g.values > t, exact.values > t) if t <= cap else None
+                if t <= cap:
+                    np.testing.assert_array_equal(g.values > t, exact.values > t)
             x0, y0, x1, y1 = w.bounds
             for x, y in rng.uniform((x0 - 0.1, y0 - 0.1), (x1 + 0.1, y1 + 0.1), size=(200, 2)):
                 lb = g.lower_bound(x, y)

@@ -403,13 +403,10 @@ def clearance_grid_upto(world: World, resolution: float, level: float) -> Cleara
     at an edge farther than the cap. Other callers ask :func:`clearance_grid`.
     """
     resolution = check_positive(resolution, "resolution")
-    exact = world.kept(("clearance", resolution))
-    if exact is not None:
-        return exact
-    kept = world.cached(("clearance_upto", resolution), dict)  # {"grid": the one with the largest cap}
-    g = kept.get("grid")
-    if g is None or g.cap < level:
-        g = kept["grid"] = ClearanceGrid(world, resolution, level)
+    g = kept_clearance_upto(world, resolution, level)
+    if g is None:
+        g = ClearanceGrid(world, resolution, level)
+        world.cached(("clearance_upto", resolution), dict)["grid"] = g  # the one with the largest cap
     return g
 
 
